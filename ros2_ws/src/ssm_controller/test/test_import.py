@@ -1,0 +1,5 @@
+"""colcon test entry: the package imports (the project's suite lives in tests/)."""
+
+
+def test_import():
+    import ssm_controller  # noqa: F401
