@@ -9,10 +9,16 @@ STREAM_DEPTH = 1000
 
 
 def stream(depth: int = STREAM_DEPTH) -> QoSProfile:
-    """Reliable, volatile, keep-last ``depth``: the 1 kHz state, image and command streams."""
+    """Reliable, transient local, keep-last ``depth``: the 1 kHz streams.
+
+    Transient local makes start-up order-independent: a node that joins after the plant
+    published its first states still receives them (lockstep cannot run ahead of the
+    slowest node by more than a few steps, far less than ``depth``). Volatile subscribers
+    (``ros2 topic echo`` with default QoS) are compatible with these publishers.
+    """
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
                       reliability=ReliabilityPolicy.RELIABLE,
-                      durability=DurabilityPolicy.VOLATILE)
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 def latched() -> QoSProfile:

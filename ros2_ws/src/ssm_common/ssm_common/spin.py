@@ -1,0 +1,119 @@
+"""Running a node: executor choice, clean shutdown on SIGINT/SIGTERM, exit codes.
+
+Measured with the rclpy 7.1.x wheels: ``EventsExecutor.spin()`` ignores SIGINT and
+SIGTERM (the C++ loop never returns to Python), and ``shutdown()`` from another thread
+can hang. ``spin_once(timeout_sec=...)`` in a Python loop with our own signal flag works
+for both executors at negligible idle cost (0.03 s CPU in 2 s), so every node runs that way.
+
+Exit codes (documented in the README): 0 finished or stopped by a signal, 1 runtime
+failure (the node says why), 2 bad parameters.
+"""
+from __future__ import annotations
+
+import signal
+import sys
+import threading
+import traceback
+from typing import Callable, Sequence
+
+import rclpy
+from rclpy.executors import Executor, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+
+from ssm_common.params import ParameterError
+
+EXIT_OK = 0
+EXIT_FAILURE = 1
+EXIT_BAD_PARAMETERS = 2
+
+EXECUTORS = ('events', 'single_threaded')
+
+
+class NodeFailure(RuntimeError):
+    """Raised (or stored with ``fail``) by a node that cannot go on; ends the process with 1."""
+
+
+class StopFlag:
+    """Set by a signal, by the node when its work is done, or by a failure."""
+
+    def __init__(self) -> None:
+        self.event = threading.Event()
+        self.failure: str | None = None
+        self.signal: int | None = None
+
+    def finish(self) -> None:
+        """The node's job is done (for example the configured duration is reached)."""
+        self.event.set()
+
+    def fail(self, reason: str) -> None:
+        """The node cannot go on; the process exits 1 after printing ``reason``."""
+        if self.failure is None:
+            self.failure = reason
+        self.event.set()
+
+
+def make_executor(kind: str, context) -> Executor:
+    """An executor of the given kind (``events`` or ``single_threaded``)."""
+    if kind == 'events':
+        from rclpy.experimental import EventsExecutor
+        return EventsExecutor(context=context)
+    if kind == 'single_threaded':
+        return SingleThreadedExecutor(context=context)
+    raise ParameterError(f'executor: {kind!r} is not one of {", ".join(EXECUTORS)}')
+
+
+def run(make_node: Callable[[object, StopFlag], Node], *, name: str,
+        args: Sequence[str] | None = None, executor: str | Callable[[Node], str] = 'events') -> int:
+    """Initialise rclpy, build the node with ``make_node(context, stop)``, spin until stopped.
+
+    ``executor`` is a kind or a function of the built node returning the kind (so that it
+    can be a node parameter). Returns the process exit code; ``main()`` functions do
+    ``sys.exit(run(...))``.
+    """
+    context = rclpy.Context()
+    rclpy.init(args=list(sys.argv if args is None else args), context=context,
+               signal_handler_options=SignalHandlerOptions.NO)
+    stop = StopFlag()
+
+    def on_signal(signum, _frame):
+        stop.signal = signum
+        stop.event.set()
+
+    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    node = None
+    code = EXIT_OK
+    try:
+        try:
+            node = make_node(context, stop)
+        except ParameterError as exc:
+            print(f'[{name}] parameter error: {exc}', file=sys.stderr, flush=True)
+            return EXIT_BAD_PARAMETERS
+        kind = executor(node) if callable(executor) else executor
+        ex = make_executor(kind, context)
+        ex.add_node(node)
+        while not stop.event.is_set() and context.ok():
+            ex.spin_once(timeout_sec=0.1)
+        if stop.failure is not None:
+            print(f'[{name}] error: {stop.failure}', file=sys.stderr, flush=True)
+            code = EXIT_FAILURE
+        closer = getattr(node, 'close', None)
+        if callable(closer):
+            closer()
+    except NodeFailure as exc:
+        print(f'[{name}] error: {exc}', file=sys.stderr, flush=True)
+        code = EXIT_FAILURE
+    except Exception:  # noqa: BLE001 - last line of defence: say what happened, exit 1
+        traceback.print_exc()
+        print(f'[{name}] error: unexpected exception (traceback above)', file=sys.stderr, flush=True)
+        code = EXIT_FAILURE
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+        if node is not None:
+            try:
+                node.destroy_node()
+            except Exception:  # noqa: BLE001 - shutting down anyway
+                pass
+        rclpy.try_shutdown(context=context)
+    return code

@@ -1,0 +1,243 @@
+"""``./scripts/run``: start the whole graph, record, analyse, summarise.
+
+    ./scripts/run                          # high_speed, 3 laps, lockstep, recorded + analysed
+    ./scripts/run --scenario low_speed --duration 5 --seed 3 --out runs/low
+    ./scripts/run --param controller.kp=0.6 --realtime
+
+Exit codes: 0 complete, 1 a node failed (named, with its last lines), 2 bad input (nothing
+started), 130 / 143 stopped by SIGINT / SIGTERM (the bag is closed and complete up to then).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from datetime import datetime
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from ssm_tools import scenario as scn
+from ssm_tools.processes import Graph, NodeProcess, node_argv
+from ssm_vehicle_sim import graph as graph_desc
+
+EXIT_OK, EXIT_NODE_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+MIN_FREE_BYTES = 200 * 1024 * 1024
+
+
+class LaunchError(Exception):
+    """Bad input to the launcher: printed as one line, exit code 2, nothing started."""
+
+
+def parse_args(argv: list[str] | None) -> argparse.Namespace:
+    ap = argparse.ArgumentParser(prog='scripts/run', description=__doc__.split('\n\n')[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument('--scenario', default='high_speed',
+                    help='bundled scenario name or path to a .yaml parameter file (default high_speed)')
+    length = ap.add_mutually_exclusive_group()
+    length.add_argument('--duration', type=float, help='sim time to run [s]')
+    length.add_argument('--laps', type=int, help='laps of the front axle to run')
+    ap.add_argument('--seed', type=int, help='seed of every random source (camera noise, mocap noise)')
+    ap.add_argument('--realtime', action='store_true', help='wall-clock paced instead of lockstep')
+    ap.add_argument('--out', help='output folder (default runs/<timestamp>/)')
+    ap.add_argument('--no-record', action='store_true', help='do not record a bag (no analysis)')
+    ap.add_argument('--no-analysis', action='store_true', help='record but do not analyse')
+    ap.add_argument('--param', action='append', default=[], metavar='NODE.NAME=VALUE',
+                    help='parameter override, repeatable (e.g. controller.kp=0.8)')
+    ap.add_argument('--list-scenarios', action='store_true', help='print the bundled scenarios and exit')
+    ap.add_argument('--quiet', action='store_true', help='no progress line')
+    return ap.parse_args(argv)
+
+
+def build_plan(args: argparse.Namespace) -> dict[str, Any]:
+    """Validate everything and decide what to start. Raises LaunchError on bad input."""
+    try:
+        nodes = graph_desc.select(graph_desc.load_graph(), [] if args.no_record else ['record'])
+        path = scn.resolve(args.scenario)
+        scenario = scn.load(path)
+        names = [n.name for n in nodes]
+        overrides: dict[str, dict[str, Any]] = {n: {} for n in names}
+        for text in args.param:
+            node, pname, value = scn.parse_override(text, names)
+            overrides[node][pname] = value
+        plant = overrides[graph_desc.PLANT]
+        if args.duration is not None:
+            plant['sim.duration'], plant['sim.laps'] = args.duration, 0
+        if args.laps is not None:
+            plant['sim.laps'], plant['sim.duration'] = args.laps, 0.0
+        if args.realtime:
+            plant['sim.clock_mode'] = 'realtime'
+        if args.seed is not None:
+            for spec in nodes:
+                if 'seed' in {p.name for p in scn.iter_params(scn.params_class(spec))}:
+                    overrides[spec.name]['seed'] = args.seed
+        plant.update(graph_desc.plant_wiring(nodes))
+        resolved = scn.check(scenario, nodes, overrides)
+    except (scn.ScenarioError, graph_desc.GraphError) as exc:
+        raise LaunchError(str(exc)) from exc
+    sim = resolved[graph_desc.PLANT].sim
+    if not args.no_record and sim.duration <= 0 and sim.laps <= 0:
+        raise LaunchError('a recorded run needs an end: give --duration SECONDS or --laps N '
+                          '(or set sim.duration / sim.laps in the scenario)')
+    return {'nodes': nodes, 'scenario': scenario, 'overrides': overrides, 'resolved': resolved}
+
+
+def prepare_out(args: argparse.Namespace) -> Path:
+    """Create the output folder and check it is writable with room to spare."""
+    out = Path(args.out) if args.out else Path('runs') / datetime.now().strftime('%Y%m%d-%H%M%S')
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / 'logs').mkdir(exist_ok=True)
+        probe = out / '.write-test'
+        probe.write_bytes(b'ok')
+        probe.unlink()
+    except OSError as exc:
+        raise LaunchError(f'output folder {out} is not writable: {exc.strerror}; choose another with --out')
+    if (out / 'bag').exists():
+        raise LaunchError(f'{out / "bag"} already exists; choose a new --out folder (nothing is overwritten)')
+    free = shutil.disk_usage(out).free
+    if free < MIN_FREE_BYTES:
+        raise LaunchError(f'only {free // 2**20} MiB free under {out}; a run needs at least '
+                          f'{MIN_FREE_BYTES // 2**20} MiB (about 17 MB per sim second)')
+    return out.resolve()
+
+
+def write_overrides(out: Path, plan: dict[str, Any]) -> Path:
+    """The launcher's own parameter file (overrides and wiring), kept in OUT for the record."""
+    doc = {}
+    for node, values in plan['overrides'].items():
+        if node == 'recorder':
+            values = {**values, 'output_dir': str(out / 'bag')}
+        if values:
+            doc[node] = {'ros__parameters': {k: list(v) if isinstance(v, tuple) else v
+                                             for k, v in values.items()}}
+    path = out / 'launch_overrides.yaml'
+    path.write_text(yaml.safe_dump(doc, sort_keys=True))
+    return path
+
+
+class Progress:
+    """One-line progress display fed by /ssm/vehicle/status (10 Hz)."""
+
+    def __init__(self, quiet: bool) -> None:
+        self.quiet = quiet
+        self.last: dict[str, float] = {}
+        self._node = None
+        self._ctx = None
+
+    def start(self) -> None:
+        import rclpy
+        from sensor_msgs.msg import JointState
+
+        from ssm_common import named_values, qos
+        self._ctx = rclpy.Context()
+        rclpy.init(context=self._ctx)
+        self._node = rclpy.create_node('ssm_launcher', context=self._ctx)
+
+        def on_status(msg):
+            self.last = named_values.read(msg)
+        self._node.create_subscription(JointState, '/ssm/vehicle/status', on_status, qos.latched())
+        from rclpy.executors import SingleThreadedExecutor
+        self._ex = SingleThreadedExecutor(context=self._ctx)
+        self._ex.add_node(self._node)
+
+    def poll(self, wall_elapsed: float) -> None:
+        if self._node is None:
+            return
+        self._ex.spin_once(timeout_sec=0.05)
+        if self.quiet or not self.last:
+            return
+        s = self.last
+        line = (f'\rsim {s.get("sim_time", 0.0):7.3f} s | RTF {s.get("real_time_factor", 0.0):4.2f} | '
+                f'lap {int(s.get("lap", 0))} | {s.get("speed", 0.0):4.2f} m/s | wall {wall_elapsed:6.1f} s ')
+        print(line, end='', file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        if self._node is not None:
+            import rclpy
+            self._node.destroy_node()
+            rclpy.try_shutdown(context=self._ctx)
+            if not self.quiet and self.last:
+                print(file=sys.stderr)
+
+
+def run(args: argparse.Namespace) -> int:
+    plan = build_plan(args)
+    out = prepare_out(args)
+    extra = write_overrides(out, plan)
+    procs = []
+    for spec in plan['nodes']:
+        files = graph_desc.param_files(spec) + [plan['scenario'].path, extra]
+        procs.append(NodeProcess(spec, node_argv(spec, files), out / 'logs' / f'{spec.name}.log'))
+    g = Graph(procs)
+    stop_signal: list[int] = []
+
+    def on_signal(signum, _frame):
+        stop_signal.append(signum)
+
+    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    progress = Progress(args.quiet)
+    t0 = time.monotonic()
+    failed = None
+    try:
+        g.start(dict(os.environ))
+        progress.start()
+        plant = g.by_name(graph_desc.PLANT)
+        while not stop_signal:
+            progress.poll(time.monotonic() - t0)
+            failed = g.first_failure()
+            if failed is not None or plant.poll() == 0:
+                break
+    finally:
+        progress.close()
+        codes = g.stop(signal.SIGINT)
+        for s, h in old.items():
+            signal.signal(s, h)
+    wall = time.monotonic() - t0
+    summary = {'scenario': str(plan['scenario'].path), 'out': str(out), 'wall_time_s': round(wall, 3),
+               'exit_codes': codes, 'argv': sys.argv[1:]}
+    (out / 'run.json').write_text(json.dumps(summary, indent=2))
+    if failed is not None:
+        print(f'error: node {failed.name} ended with exit code {failed.poll()}; stopped the rest. '
+              f'Its last lines ({failed.log_path}):', file=sys.stderr)
+        for line in failed.last_lines():
+            print(f'  {line}', file=sys.stderr)
+        return EXIT_NODE_FAILED
+    recorded = not args.no_record
+    if recorded:
+        print(f'bag:     {out / "bag"}')
+    if stop_signal:
+        print(f'stopped by {signal.Signals(stop_signal[0]).name}; outputs in {out}', file=sys.stderr)
+        return 128 + stop_signal[0]
+    if recorded and not args.no_analysis:
+        return analyse(out)
+    return EXIT_OK
+
+
+def analyse(out: Path) -> int:
+    """Run the analysis on the run's bag and print its summary table."""
+    cmd = [sys.executable, '-m', 'ssm_tools.analysis.cli', str(out / 'bag'), '--out', str(out)]
+    return subprocess.call(cmd)
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse_args(argv)
+    if args.list_scenarios:
+        for name in scn.available():
+            print(f'{name:20s} {scn.load(scn.resolve(name)).description}')
+        return EXIT_OK
+    try:
+        return run(args)
+    except LaunchError as exc:
+        print(f'error: {exc}', file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,146 @@
+"""Starting, watching and stopping the graph's node processes (as ``ros2 launch`` would).
+
+Each node runs as its own process with its output captured in ``OUT/logs/<node>.log``.
+``Graph.stop()`` stops them in a safe order (plant first so nothing new is produced,
+recorder last so it drains everything), escalating SIGINT -> SIGTERM -> SIGKILL after
+timeouts, and finally removes Fast DDS shared-memory segments left by killed processes.
+"""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import time
+from collections import deque
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Sequence
+
+from ssm_vehicle_sim.graph import PLANT, NodeSpec
+
+
+@dataclass
+class NodeProcess:
+    """A running node: its spec, process and log file."""
+
+    spec: NodeSpec
+    argv: list[str]
+    log_path: Path
+    proc: subprocess.Popen | None = None
+    stopped_by_us: bool = False
+    _log: object = field(default=None, repr=False)
+
+    @property
+    def name(self) -> str:
+        return self.spec.name
+
+    def start(self, env: dict[str, str]) -> None:
+        self._log = open(self.log_path, 'wb')  # noqa: SIM115 - closed in close()
+        self.proc = subprocess.Popen(self.argv, stdout=self._log, stderr=subprocess.STDOUT,
+                                     stdin=subprocess.DEVNULL, env=env, start_new_session=True)
+
+    def poll(self) -> int | None:
+        return None if self.proc is None else self.proc.poll()
+
+    def signal(self, sig: int) -> None:
+        if self.proc is not None and self.proc.poll() is None:
+            self.stopped_by_us = True
+            try:
+                os.kill(self.proc.pid, sig)
+            except ProcessLookupError:
+                pass
+
+    def wait(self, timeout: float) -> int | None:
+        if self.proc is None:
+            return None
+        try:
+            return self.proc.wait(timeout)
+        except subprocess.TimeoutExpired:
+            return None
+
+    def close(self) -> None:
+        if self._log is not None:
+            self._log.close()
+            self._log = None
+
+    def last_lines(self, n: int = 15) -> list[str]:
+        """The last ``n`` lines the node printed."""
+        try:
+            with open(self.log_path, 'rb') as fh:
+                tail = deque(fh, maxlen=n)
+        except OSError:
+            return []
+        return [line.decode(errors='replace').rstrip() for line in tail]
+
+
+def executable_path(spec: NodeSpec) -> str:
+    """Installed console script of a node (what ``ros2 run`` would execute)."""
+    from ament_index_python.packages import get_package_prefix
+    path = Path(get_package_prefix(spec.package)) / 'lib' / spec.package / spec.executable
+    if not path.exists():
+        raise FileNotFoundError(f'{path} is missing: rebuild the workspace (./scripts/run does it)')
+    return str(path)
+
+
+def node_argv(spec: NodeSpec, param_files: Sequence[Path]) -> list[str]:
+    """Command line of one node: executable, node name remap and parameter files."""
+    argv = [executable_path(spec), '--ros-args', '-r', f'__node:={spec.name}']
+    for p in param_files:
+        argv += ['--params-file', str(p)]
+    return argv
+
+
+class Graph:
+    """The set of node processes of one run."""
+
+    def __init__(self, nodes: list[NodeProcess]) -> None:
+        self.nodes = nodes
+
+    def start(self, env: dict[str, str]) -> None:
+        """Start every node; the plant last (it waits for the others anyway)."""
+        for n in sorted(self.nodes, key=lambda n: n.name == PLANT):
+            n.start(env)
+
+    def by_name(self, name: str) -> NodeProcess:
+        return next(n for n in self.nodes if n.name == name)
+
+    def first_failure(self) -> NodeProcess | None:
+        """A node that ended on its own before being asked to (any exit code), or failed."""
+        for n in self.nodes:
+            code = n.poll()
+            if code is None:
+                continue
+            if n.name == PLANT and code == 0:
+                continue  # the plant ends by itself when the run is complete
+            if not n.stopped_by_us or code not in (0, -signal.SIGINT, 130):
+                return n
+        return None
+
+    def stop(self, first_signal: int = signal.SIGINT, grace: float = 4.0) -> dict[str, int | None]:
+        """Stop all nodes in order (plant, producers, recorder last) and return exit codes."""
+        order = sorted(self.nodes, key=lambda n: (n.name != PLANT, n.name == 'recorder'))
+        for n in order:
+            n.signal(first_signal)
+            if n.name == PLANT:
+                n.wait(grace)
+        deadline = time.monotonic() + grace
+        for n in order:
+            if n.wait(max(0.1, deadline - time.monotonic())) is None:
+                n.signal(signal.SIGTERM)
+                if n.wait(1.0) is None:
+                    n.signal(signal.SIGKILL)
+                    n.wait(1.0)
+        codes = {n.name: n.poll() for n in self.nodes}
+        for n in self.nodes:
+            n.close()
+        clean_shared_memory()
+        return codes
+
+
+def clean_shared_memory() -> None:
+    """Remove Fast DDS shared-memory segments whose owners are gone (``fastdds shm clean``)."""
+    try:
+        subprocess.run(['fastdds', 'shm', 'clean'], stdout=subprocess.DEVNULL,
+                       stderr=subprocess.DEVNULL, timeout=20, check=False)
+    except (OSError, subprocess.TimeoutExpired):
+        pass

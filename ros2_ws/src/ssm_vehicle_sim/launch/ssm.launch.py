@@ -1,0 +1,52 @@
+"""ros2 launch ssm_vehicle_sim ssm.launch.py scenario:=high_speed record:=true
+
+Starts the same graph as ./scripts/run, from the same description (config/graph.yaml via
+ssm_vehicle_sim.graph): every node with its default parameter file, then the scenario file,
+plus the plant wiring (nodes to wait for, progress topics to follow).
+
+Arguments:
+    scenario  name of a file in ssm_vehicle_sim/config/scenarios (without .yaml) or a path
+    record    true: also start the recorder (bag in ``out``/bag)
+    out       output folder for the recorder (default runs/launch)
+"""
+from pathlib import Path
+
+from launch import LaunchDescription
+from launch.actions import DeclareLaunchArgument, OpaqueFunction
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
+
+from ssm_vehicle_sim import graph
+
+
+def _scenario_path(value: str) -> str:
+    if value.endswith('.yaml') or '/' in value:
+        return str(Path(value).resolve())
+    return str(graph.share_dir('ssm_vehicle_sim') / 'config' / 'scenarios' / f'{value}.yaml')
+
+
+def _nodes(context):
+    scenario = _scenario_path(LaunchConfiguration('scenario').perform(context))
+    record = LaunchConfiguration('record').perform(context).lower() in ('1', 'true', 'yes')
+    out = LaunchConfiguration('out').perform(context)
+    nodes = graph.select(graph.load_graph(), ['record'] if record else [])
+    wiring = graph.plant_wiring(nodes)
+    actions = []
+    for spec in nodes:
+        params = [str(p) for p in graph.param_files(spec)] + [scenario]
+        if spec.name == graph.PLANT:
+            params.append(wiring)
+        if spec.name == 'recorder':
+            params.append({'output_dir': str(Path(out) / 'bag')})
+        actions.append(Node(package=spec.package, executable=spec.executable, name=spec.name,
+                            parameters=params, output='screen'))
+    return actions
+
+
+def generate_launch_description():
+    return LaunchDescription([
+        DeclareLaunchArgument('scenario', default_value='high_speed'),
+        DeclareLaunchArgument('record', default_value='false'),
+        DeclareLaunchArgument('out', default_value='runs/launch'),
+        OpaqueFunction(function=_nodes),
+    ])

@@ -1,0 +1,239 @@
+"""Node ``vehicle_sim``: the plant, and the only clock of the graph.
+
+Thin by design: it declares the parameters of ``VehicleSimParams``, converts commands and
+states to and from standard messages, and decides *when* the core steps:
+
+* ``lockstep`` (default): step k is integrated only when the command answering frame
+  ``k - d`` has arrived (``d`` = ``sim.control_latency_steps``) and every follower
+  (recorder, mocap) reports progress within ``ros.follower_window_steps``; a run is
+  therefore deterministic whatever the machine's speed. A wait longer than
+  ``sim.lockstep_timeout`` ends the node with exit code 1 naming the missing topic.
+* ``realtime``: paced by the wall clock; never waits; late commands are counted.
+
+Published per step k (stamp ``t_k = k ms``): /clock, /ssm/vehicle/odom,
+/ssm/vehicle/joint_states, /ssm/vehicle/tyre_state. See the README's topic table.
+"""
+from __future__ import annotations
+
+import math
+import sys
+import time
+
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+
+from ssm_common import named_values, qos, spin, stamps
+from ssm_common.ros_params import declare_params
+from ssm_vehicle_sim.core.errors import CommandError
+from ssm_vehicle_sim.core.params import VehicleSimParams
+from ssm_vehicle_sim.core.plant import Command, Plant, PlantOutput, yaw_to_quaternion
+from ssm_vehicle_sim.core.schedule import CommandSchedule
+from ssm_vehicle_sim.core.gates import FollowerGate, StartGate
+
+STEP_NS = 1_000_000
+COMMAND_TOPIC = '/ssm/controller/command'
+TYRE_CHANNELS = ('front_slip_angle', 'rear_slip_angle', 'front_lateral_force', 'rear_lateral_force',
+                 'rear_friction_force', 'drive_force', 'front_axle_speed', 'rear_axle_speed',
+                 'friction_case', 'drive_enabled')
+
+
+def tyre_values(out: PlantOutput) -> tuple[float, ...]:
+    """Values of ``TYRE_CHANNELS`` for one plant output."""
+    return (out.front_slip, out.rear_slip, out.front_lateral_force, out.rear_lateral_force,
+            out.rear_friction_force, out.drive_force, out.front_axle_speed, out.rear_axle_speed,
+            float(out.friction_case), float(out.drive_enabled))
+
+
+def command_from_msg(msg: JointState) -> tuple[int, Command]:
+    """(stamp [ns], Command) of a ``/ssm/controller/command`` message.
+
+    Raises:
+        CommandError: a joint is missing or a value is not finite / out of range.
+    """
+    values = dict(zip(msg.name, msg.position))
+    try:
+        arm, steer, drive = values['camera_arm'], values['rear_steer'], values['rear_drive']
+    except KeyError as exc:
+        raise CommandError(f'command lacks joint {exc.args[0]!r}; expected camera_arm, rear_steer, '
+                           f'rear_drive in name[] with their values in position[]') from None
+    return stamps.from_msg(msg.header.stamp), Command(arm, steer, drive)
+
+
+class VehicleSimNode(Node):
+    """ROS wrapper of ``ssm_vehicle_sim.core.plant.Plant``."""
+
+    def __init__(self, context, stop: spin.StopFlag) -> None:
+        super().__init__('vehicle_sim', context=context)
+        self.stop = stop
+        self.params: VehicleSimParams = declare_params(self, VehicleSimParams)
+        p = self.params
+        self.plant = Plant(p)
+        self.schedule = CommandSchedule(p.sim.control_latency_steps)
+        self.lockstep = p.sim.clock_mode == 'lockstep'
+        self.total_steps = int(round(p.sim.duration * 1000)) if p.sim.duration > 0 else 0
+        self.rejected_commands = 0
+
+        stream = qos.stream()
+        self.pub_clock = self.create_publisher(Clock, '/clock', stream)
+        self.pub_odom = self.create_publisher(Odometry, '/ssm/vehicle/odom', stream)
+        self.pub_joints = self.create_publisher(JointState, '/ssm/vehicle/joint_states', stream)
+        self.pub_tyres = self.create_publisher(JointState, '/ssm/vehicle/tyre_state', stream)
+        self.create_subscription(JointState, COMMAND_TOPIC, self._on_command, stream)
+        self.followers = FollowerGate(p.ros.followers, p.ros.follower_window_steps * STEP_NS)
+        for topic in p.ros.followers:
+            self.create_subscription(Clock, topic, self._follower_callback(topic), qos.stream(100))
+        self.start_gate = StartGate(p.ros.wait_for_nodes)
+
+        self._clock = Clock()
+        self._odom = Odometry()
+        self._odom.header.frame_id = 'course'
+        self._odom.child_frame_id = 'base_link'
+        self._joints = JointState()
+        self._joints.name = ['camera_arm', 'rear_steer']
+        self._tyres = named_values.make(TYRE_CHANNELS)
+
+        self.started = False
+        self.finished = False
+        self._last_progress_wall = time.monotonic()
+        self._rt_start_ns = 0
+        self.rt_late_steps = 0
+        self.rt_worst_lag_ns = 0
+        self.rt_steps_over_2ms = 0
+        self._start_timer = self.create_timer(0.02, self._try_start)
+        self._watchdog = self.create_timer(0.25, self._check_stall)
+        self._rt_timer = None
+        self.get_logger().info(
+            f'{p.sim.clock_mode} mode, latency {p.sim.control_latency_steps} step(s), '
+            f'{"until stopped" if not self.total_steps else f"{self.total_steps} steps"}; '
+            f'waiting for nodes {list(p.ros.wait_for_nodes)}')
+
+    # --- start-up ---------------------------------------------------------------------
+    def _try_start(self) -> None:
+        present = {name for name, _ns in self.get_node_names_and_namespaces()}
+        if not self.start_gate.ready(present):
+            return
+        self._start_timer.cancel()
+        self.started = True
+        self._last_progress_wall = time.monotonic()
+        self.get_logger().info('graph ready: sim time starts')
+        self._publish(self.plant.output())
+        if self.lockstep:
+            self._advance()
+        else:
+            self._rt_start_ns = time.monotonic_ns()
+            self._rt_timer = self.create_timer(0.001, self._realtime_tick)
+
+    # --- inputs -----------------------------------------------------------------------
+    def _on_command(self, msg: JointState) -> None:
+        try:
+            t_ns, cmd = command_from_msg(msg)
+            if t_ns % STEP_NS:
+                raise CommandError(f'command stamp {t_ns} ns is not on the 1 ms frame grid')
+            self.schedule.add(t_ns // STEP_NS, cmd)
+        except CommandError as exc:
+            self.rejected_commands += 1
+            self.get_logger().warning(f'rejected command ({self.rejected_commands} so far): {exc}',
+                                      throttle_duration_sec=1.0)
+            return
+        if self.lockstep and self.started:
+            self._advance()
+
+    def _follower_callback(self, topic: str):
+        def on_progress(msg: Clock) -> None:
+            self.followers.update(topic, stamps.from_msg(msg.clock))
+            if self.lockstep and self.started:
+                self._advance()
+        return on_progress
+
+    # --- stepping ---------------------------------------------------------------------
+    def _advance(self) -> None:
+        """Integrate as many steps as the commands and followers allow (lockstep)."""
+        while not self.finished:
+            k = self.plant.k
+            if self.total_steps and k >= self.total_steps - 1:
+                if self.schedule.has(self.total_steps - 1):
+                    self._finish()
+                return
+            if not self.schedule.ready(k) or not self.followers.allows(self.plant.t_ns):
+                return
+            self.plant.step(self.schedule.command_for_step(k))
+            self._publish(self.plant.output())
+            self._last_progress_wall = time.monotonic()
+
+    def _realtime_tick(self) -> None:
+        now = time.monotonic_ns() - self._rt_start_ns
+        due = now // STEP_NS
+        budget = 50  # catch up at most 50 steps per tick, then yield to the executor
+        while not self.finished and self.plant.k < due and budget:
+            k = self.plant.k
+            if self.total_steps and k >= self.total_steps - 1:
+                self._finish()
+                return
+            if not self.schedule.ready(k):
+                self.rt_late_steps += 1
+            self.plant.step(self.schedule.command_for_step(k))
+            lag = now - self.plant.t_ns
+            self.rt_worst_lag_ns = max(self.rt_worst_lag_ns, lag)
+            if lag > 2 * STEP_NS:
+                self.rt_steps_over_2ms += 1
+            self._publish(self.plant.output())
+            budget -= 1
+
+    def _finish(self) -> None:
+        self.finished = True
+        log = self.get_logger()
+        log.info(f'finished at t = {self.plant.t_ns / 1e9:.3f} s after {self.plant.k + 1} steps')
+        if not self.lockstep:
+            log.info(f'realtime: {self.rt_late_steps} late commands, '
+                     f'{self.rt_steps_over_2ms} steps > 2 ms behind, worst lag '
+                     f'{self.rt_worst_lag_ns / 1e6:.2f} ms')
+        self.stop.finish()
+
+    def _check_stall(self) -> None:
+        if not (self.started and self.lockstep) or self.finished:
+            return
+        waited = time.monotonic() - self._last_progress_wall
+        if waited < self.params.sim.lockstep_timeout:
+            return
+        k = self.plant.k
+        if not self.schedule.ready(k):
+            what = (f'no command for frame {k - self.params.sim.control_latency_steps} on '
+                    f'{COMMAND_TOPIC} (is the controller running and receiving /ssm/camera/image_raw?)')
+        else:
+            what = self.followers.describe_lag(self.plant.t_ns)
+        self.stop.fail(f'lockstep stalled at t = {self.plant.t_ns / 1e9:.3f} s for {waited:.1f} s '
+                       f'(sim.lockstep_timeout): {what}')
+
+    # --- outputs ----------------------------------------------------------------------
+    def _publish(self, out: PlantOutput) -> None:
+        t = out.t_ns
+        stamps.to_msg(t, self._clock.clock)
+        self.pub_clock.publish(self._clock)
+
+        o = self._odom
+        stamps.to_msg(t, o.header.stamp)
+        pose = o.pose.pose
+        pose.position.x, pose.position.y = out.x, out.y
+        q = pose.orientation
+        q.x, q.y, q.z, q.w = yaw_to_quaternion(out.theta)
+        tw = o.twist.twist
+        tw.linear.x, tw.linear.y, tw.angular.z = out.v_forward, out.v_left, out.omega
+        self.pub_odom.publish(o)
+
+        j = self._joints
+        stamps.to_msg(t, j.header.stamp)
+        j.position = [out.arm_angle, out.steer_angle]
+        j.velocity = [out.arm_rate, out.steer_rate]
+        self.pub_joints.publish(j)
+
+        self.pub_tyres.publish(named_values.fill(self._tyres, t, tyre_values(out)))
+        if not all(map(math.isfinite, (out.x, out.y, out.theta))):
+            self.stop.fail(f'state became non-finite at t = {t / 1e9:.3f} s')
+
+
+def main(args=None) -> None:
+    """Console script ``vehicle_sim``."""
+    sys.exit(spin.run(VehicleSimNode, name='vehicle_sim', args=args,
+                      executor=lambda node: node.params.ros.executor))
