@@ -1,0 +1,236 @@
+"""Read ssm-sim bags (rosbag2 directories with one MCAP file) from your own scripts.
+
+    from ssm_tools import bag
+    b = bag.open_bag('runs/x/bag')
+    b.topics()                       # {'/ssm/vehicle/odom': 'nav_msgs/msg/Odometry', ...}
+    b.counts()                       # {'/ssm/vehicle/odom': 20000, ...}
+    for t_ns, msg in b.read('/ssm/controller/state'): ...
+    od = bag.odometry(b)             # numpy arrays: od.t_ns, od.x, od.y, od.theta, ...
+    log = bag.named_scalars(b, '/ssm/controller/log')   # {'t_ns': ..., 'steer_error': ...}
+    mk = bag.markers(b)              # mk.t_ns, mk.front (N, 3), mk.rear (N, 3), NaN occluded
+
+Messages are deserialised with rosbags (typestore ``Stores.ROS2_JAZZY``); times are the bag's
+log times, which the recorder sets to the sim-time stamps [ns]. A damaged bag (no
+metadata.yaml, truncated or unindexed MCAP, undecodable record) raises a ``BagError``
+subclass naming ``scripts/bag repair BAG``; an absent topic raises ``TopicNotFoundError``
+listing the topics there are. Nothing here waits on anything: reads end or raise.
+"""
+from __future__ import annotations
+
+import struct
+from pathlib import Path
+from typing import Any, Iterable, Iterator
+
+import numpy as np
+import yaml
+from mcap.exceptions import McapError
+from mcap.reader import SeekingReader
+from mcap.summary import Summary
+
+from ssm_tools.bag_writer import typestore
+from ssm_tools.errors import (BagCorruptError, BagError, BagNotFoundError, BagTruncatedError,
+                              MetadataInvalidError, MetadataMissingError, SummaryMissingError,
+                              TopicNotFoundError, repair_hint)
+
+MAGIC = b'\x89MCAP0\r\n'
+FOOTER_LEN = 1 + 8 + 8 + 8 + 4  # opcode, length, summary_start, summary_offset_start, crc
+_DECODE_ERRORS = (McapError, struct.error, ValueError, EOFError, IndexError, KeyError)
+
+
+def find_mcap(bag_dir: Path) -> Path:
+    """The single .mcap file of a bag directory.
+
+    Raises:
+        BagNotFoundError: ``bag_dir`` does not exist, or holds no (or several) .mcap files.
+    """
+    if not bag_dir.is_dir():
+        raise BagNotFoundError(f'{bag_dir} is not a bag directory (no such directory)')
+    files = sorted(p for p in bag_dir.iterdir() if p.suffix == '.mcap')
+    if not files:
+        raise BagNotFoundError(f'{bag_dir} holds no .mcap file; not a bag')
+    if len(files) > 1:
+        raise BagNotFoundError(f'{bag_dir} holds {len(files)} .mcap files '
+                               f'({", ".join(p.name for p in files)}); ssm-sim bags have one')
+    return files[0]
+
+
+def check_mcap(mcap_path: Path, bag_dir: Path) -> Summary:
+    """Verify magic, footer and summary of an MCAP file; return its summary.
+
+    Raises:
+        BagTruncatedError: start or end magic missing (file cut short).
+        SummaryMissingError: valid footer but no summary section.
+        BagCorruptError: the summary section cannot be decoded.
+    """
+    size = mcap_path.stat().st_size
+    with mcap_path.open('rb') as f:
+        head = f.read(len(MAGIC))
+        if head != MAGIC:
+            raise BagTruncatedError(f'{mcap_path} does not start with the MCAP magic '
+                                    f'({size} bytes); {repair_hint(bag_dir)}')
+        if size < 2 * len(MAGIC) + FOOTER_LEN:
+            raise BagTruncatedError(f'{mcap_path} is cut short ({size} bytes, no footer); '
+                                    f'{repair_hint(bag_dir)}')
+        f.seek(-len(MAGIC), 2)
+        if f.read() != MAGIC:
+            raise BagTruncatedError(f'{mcap_path} has no end magic: the file is truncated '
+                                    f'(recorder killed?); {repair_hint(bag_dir)}')
+        f.seek(-(len(MAGIC) + FOOTER_LEN), 2)
+        footer = f.read(FOOTER_LEN)
+        if footer[0] != 0x02:
+            raise BagCorruptError(f'{mcap_path} has no footer record; {repair_hint(bag_dir)}')
+        summary_start = struct.unpack_from('<Q', footer, 9)[0]
+        if summary_start == 0:
+            raise SummaryMissingError(f'{mcap_path} has no summary (no index); '
+                                      f'{repair_hint(bag_dir)}')
+        if not len(MAGIC) < summary_start < size:
+            raise BagCorruptError(f'{mcap_path}: summary offset {summary_start} is outside the '
+                                  f'file; {repair_hint(bag_dir)}')
+        try:
+            summary = SeekingReader(f).get_summary()
+        except _DECODE_ERRORS as exc:
+            raise BagCorruptError(f'{mcap_path}: summary unreadable ({exc}); '
+                                  f'{repair_hint(bag_dir)}') from exc
+    if summary is None or summary.statistics is None:
+        raise SummaryMissingError(f'{mcap_path} has no statistics in its summary; '
+                                  f'{repair_hint(bag_dir)}')
+    return summary
+
+
+def read_metadata(bag_dir: Path) -> dict[str, Any]:
+    """The ``rosbag2_bagfile_information`` mapping of ``bag_dir/metadata.yaml``."""
+    path = bag_dir / 'metadata.yaml'
+    if not path.exists():
+        raise MetadataMissingError(f'{bag_dir} has no metadata.yaml (the recording was not '
+                                   f'closed); {repair_hint(bag_dir)}')
+    try:
+        info = yaml.safe_load(path.read_text())['rosbag2_bagfile_information']
+        info['topics_with_message_count']  # noqa: B018 (presence check)
+    except (yaml.YAMLError, TypeError, KeyError) as exc:
+        raise MetadataInvalidError(f'{path} is not rosbag2 metadata ({exc}); '
+                                   f'{repair_hint(bag_dir)}') from exc
+    return info
+
+
+class Bag:
+    """An opened, verified bag. Use ``open_bag``; cached per topic after the first read."""
+
+    def __init__(self, bag_dir: Path, mcap_path: Path, summary: Summary,
+                 metadata: dict[str, Any]) -> None:
+        self.path = bag_dir
+        self.mcap_path = mcap_path
+        self.summary = summary
+        self.metadata = metadata
+        self.custom_data: dict[str, str] = dict(metadata.get('custom_data') or {})
+        self._types = {ch.topic: summary.schemas[ch.schema_id].name
+                       for ch in summary.channels.values()}
+        stats = summary.statistics
+        assert stats is not None
+        self._counts = {ch.topic: stats.channel_message_counts.get(cid, 0)
+                        for cid, ch in summary.channels.items()}
+        self._cache: dict[str, tuple[np.ndarray, list[Any]]] = {}
+
+    def __repr__(self) -> str:
+        return f'Bag({str(self.path)!r}, {sum(self._counts.values())} messages)'
+
+    def topics(self) -> dict[str, str]:
+        """Topic name -> message type (``pkg/msg/Type``)."""
+        return dict(self._types)
+
+    def counts(self) -> dict[str, int]:
+        """Topic name -> number of messages."""
+        return dict(self._counts)
+
+    def require(self, topic: str) -> None:
+        """Raise TopicNotFoundError (listing the available topics) unless ``topic`` is here."""
+        if topic not in self._types:
+            raise TopicNotFoundError(f'topic {topic!r} is not in bag {self.path}; available: '
+                                     f'{", ".join(sorted(self._types)) or "none"}')
+
+    def _iter(self, topics: list[str]) -> Iterator[tuple[str, int, bytes]]:
+        try:
+            with self.mcap_path.open('rb') as f:
+                reader = SeekingReader(f, validate_crcs=True)
+                reader._summary = self.summary  # already read and verified by open_bag
+                for _, channel, message in reader.iter_messages(topics=topics):
+                    yield channel.topic, message.log_time, message.data
+        except _DECODE_ERRORS as exc:
+            raise BagCorruptError(f'{self.mcap_path}: a chunk cannot be decoded ({exc}); '
+                                  f'{repair_hint(self.path)}') from exc
+
+    def read_raw(self, topic: str) -> Iterator[tuple[int, bytes]]:
+        """Yield ``(t_ns, serialized CDR bytes)`` of ``topic`` in log-time order."""
+        self.require(topic)
+        for _, t, data in self._iter([topic]):
+            yield t, data
+
+    def read(self, topic: str) -> Iterator[tuple[int, Any]]:
+        """Yield ``(t_ns, message)`` of ``topic``, deserialised with rosbags."""
+        self.require(topic)
+        if topic in self._cache:
+            yield from zip(self._cache[topic][0].tolist(), self._cache[topic][1])
+            return
+        msgtype, ts = self._types[topic], typestore()
+        for _, t, data in self._iter([topic]):
+            yield t, ts.deserialize_cdr(data, msgtype)
+
+    def preload(self, topics: Iterable[str]) -> None:
+        """Deserialise several topics in one pass over the file and keep them cached."""
+        want = [t for t in topics if t not in self._cache]
+        for t in want:
+            self.require(t)
+        if not want:
+            return
+        ts = typestore()
+        got: dict[str, tuple[list[int], list[Any]]] = {t: ([], []) for t in want}
+        for topic, t, data in self._iter(want):
+            got[topic][0].append(t)
+            got[topic][1].append(ts.deserialize_cdr(data, self._types[topic]))
+        for topic, (times, msgs) in got.items():
+            self._cache[topic] = (np.array(times, dtype=np.int64), msgs)
+
+    def messages(self, topic: str) -> tuple[np.ndarray, list[Any]]:
+        """All of ``topic``: log times [ns] (int64 array) and messages (cached)."""
+        self.preload([topic])
+        return self._cache[topic]
+
+    def log_times(self, topics: Iterable[str] | None = None) -> dict[str, np.ndarray]:
+        """Log times [ns] of every message per topic, in file order, without deserialising."""
+        names = sorted(self._types) if topics is None else list(topics)
+        for t in names:
+            self.require(t)
+        out: dict[str, list[int]] = {t: [] for t in names}
+        for topic, t, _ in self._iter(names):
+            out[topic].append(t)
+        return {t: np.array(v, dtype=np.int64) for t, v in out.items()}
+
+
+def open_bag(path: Path | str, *, require_metadata: bool = True) -> Bag:
+    """Open and verify a bag directory (or the .mcap file inside one).
+
+    Raises:
+        BagNotFoundError, MetadataMissingError, MetadataInvalidError, BagTruncatedError,
+        SummaryMissingError, BagCorruptError: all ``BagError``; the damaged-bag ones name
+        the repair command.
+    """
+    path = Path(path)
+    bag_dir = path.parent if path.suffix == '.mcap' and path.is_file() else path
+    mcap_path = find_mcap(bag_dir)
+    summary = check_mcap(mcap_path, bag_dir)
+    metadata: dict[str, Any] = {}
+    if require_metadata or (bag_dir / 'metadata.yaml').exists():
+        metadata = read_metadata(bag_dir)
+        stats = summary.statistics
+        assert stats is not None
+        if int(metadata.get('message_count', -1)) != stats.message_count:
+            raise MetadataInvalidError(
+                f'{bag_dir}/metadata.yaml counts {metadata.get("message_count")} messages but '
+                f'{mcap_path.name} holds {stats.message_count}; {repair_hint(bag_dir)}')
+    return Bag(bag_dir, mcap_path, summary, metadata)
+
+
+from ssm_tools.bag_arrays import (JointStates, Markers, Odometry, joint_states,  # noqa: E402
+                                  markers, named_scalars, odometry)
+
+__all__ = ['Bag', 'BagError', 'open_bag', 'Odometry', 'odometry', 'JointStates',
+           'joint_states', 'named_scalars', 'Markers', 'markers', 'TopicNotFoundError']

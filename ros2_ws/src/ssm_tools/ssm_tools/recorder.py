@@ -1,0 +1,196 @@
+"""The recorder's ROS-free core: parameters, log times, counting, gap checks, progress.
+
+The node (``recorder_node``) hands every serialized message it receives to
+``RecorderCore.on_message``; the core takes its log time from the message (header stamp,
+/clock value, or the newest /clock for unstamped messages), writes it to the bag, feeds the
+topic's gap counter and tells the node when to publish lockstep progress. ``close`` writes
+the bag's summary, ``recording_report.json`` and returns the one-line-per-topic summary.
+"""
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+from ssm_common.params import ParameterError, param
+
+from ssm_tools.bag_writer import BagWriter, TopicRecord
+from ssm_tools.cdr import stamp_ns
+from ssm_tools.gaps import GapCounter
+from ssm_tools.topics import DEFAULT_TOPICS, NS_PER_MS, TopicSpec, expected_count, spec_for
+
+REPORT_NAME = 'recording_report.json'
+
+
+@dataclass(frozen=True)
+class RecorderParams:
+    """Parameters of the ``recorder`` node (defaults in config/recorder.yaml)."""
+
+    output_dir: str = param('bag', 'bag directory to create (metadata.yaml + one .mcap); must '
+                            'not exist or be empty', unit='path')
+    topics: tuple[str, ...] = param(DEFAULT_TOPICS, 'topics to record; a topic outside the '
+                                    'contract table is given as name:pkg/msg/Type')
+    progress_topic: str = param('/ssm/recorder/progress', 'where lockstep progress '
+                                '(rosgraph_msgs/Clock) is published')
+    progress_period_steps: int = param(10, 'publish progress every this many /clock steps',
+                                       unit='steps', low=1, high=1000)
+    max_chunk_bytes: int = param(1 << 20, 'close an MCAP chunk (hand it to the OS) once it '
+                                 'holds this many bytes', unit='B', low=4096, high=64 << 20)
+    max_chunk_age: float = param(0.5, 'close an MCAP chunk once its oldest message is this '
+                                 'old (bounds the loss of a killed recorder)', unit='s',
+                                 low=0.01, high=10.0)
+    compression: str = param('none', 'chunk compression inside the MCAP file',
+                             choices=('none', 'zstd'))
+    custom_data: str = param('', 'comma-separated key=value pairs for metadata.yaml '
+                             'custom_data (e.g. l_f=0.075,l_r=0.15 for the analysis)')
+
+    def check(self) -> None:
+        """Cross-field rules: topics unique and known (or typed), custom_data well formed."""
+        names = [t.split(':', 1)[0] for t in self.topics]
+        if len(set(names)) != len(names):
+            raise ParameterError(f'topics: a topic is listed twice in {list(self.topics)}')
+        for entry in self.topics:
+            name, _, msgtype = entry.partition(':')
+            try:
+                spec_for(name, msgtype or None)
+            except Exception as exc:
+                raise ParameterError(f'topics: {exc}') from exc
+        for kv in self._custom_items():
+            if '=' not in kv or not kv.split('=', 1)[0].strip():
+                raise ParameterError(f'custom_data: {kv!r} is not key=value')
+
+    def topic_specs(self) -> list[TopicSpec]:
+        """The specs of the topics to record, in the order given."""
+        out = []
+        for entry in self.topics:
+            name, _, msgtype = entry.partition(':')
+            out.append(spec_for(name, msgtype or None))
+        return out
+
+    def _custom_items(self) -> list[str]:
+        return [kv for kv in self.custom_data.split(',') if kv.strip()]
+
+    def custom_dict(self) -> dict[str, str]:
+        """``custom_data`` as a mapping."""
+        return {k.strip(): v.strip() for k, v in (kv.split('=', 1) for kv in self._custom_items())}
+
+
+class RecorderCore:
+    """Writes serialized messages to the bag and keeps the per-topic accounting.
+
+    Args:
+        params: recorder parameters.
+        wall_clock: monotonic wall clock [s] (injectable for tests).
+    """
+
+    def __init__(self, params: RecorderParams,
+                 wall_clock: Callable[[], float] = time.monotonic) -> None:
+        self.params = params
+        self.bag_dir = Path(params.output_dir)
+        self._wall = wall_clock
+        self.writer = BagWriter(self.bag_dir, max_chunk_bytes=params.max_chunk_bytes,
+                                max_chunk_age_s=params.max_chunk_age,
+                                compression=params.compression,  # type: ignore[arg-type]
+                                custom_data=params.custom_dict(), wall_clock=wall_clock)
+        self.specs = {s.name: s for s in params.topic_specs()}
+        self._records: dict[str, TopicRecord] = {n: self.writer.add_topic(s)
+                                                 for n, s in self.specs.items()}
+        self.gaps = {n: GapCounter(s) for n, s in self.specs.items()}
+        self.last_clock_ns: int | None = None
+        self.progress_ns: int | None = None  # newest progress handed out
+        self._next_progress_k = 0
+        self.errors: dict[str, int] = {}
+        self._t_open = wall_clock()
+        self.report: dict | None = None
+
+    def on_message(self, topic: str, data: bytes | memoryview) -> int | None:
+        """Record one serialized message of ``topic``.
+
+        Returns:
+            the sim time [ns] to publish as progress now, or None.
+        """
+        spec = self.specs[topic]
+        progress = None
+        try:
+            if spec.stamp == 'last_clock':
+                t = self.last_clock_ns or 0
+            else:
+                t = stamp_ns(data)
+        except Exception:  # undecodable stamp: count it, never crash the recording
+            self.errors[topic] = self.errors.get(topic, 0) + 1
+            t = self.last_clock_ns or 0
+        if spec.stamp == 'clock' and topic == '/clock':
+            if self.last_clock_ns is None or t > self.last_clock_ns:
+                self.last_clock_ns = t
+                k = t // NS_PER_MS
+                if k >= self._next_progress_k:
+                    period = self.params.progress_period_steps
+                    self._next_progress_k = (k // period + 1) * period
+                    self.progress_ns = progress = t
+        self.writer.write(self._records[topic], t, data)
+        self.gaps[topic].feed(t)
+        return progress
+
+    def tick(self) -> None:
+        """Call periodically (wall time): closes an old chunk while no message arrives."""
+        if not self.writer.closed:
+            self.writer.maybe_flush()
+
+    @property
+    def counts(self) -> dict[str, int]:
+        """Messages recorded per topic."""
+        return {n: r.count for n, r in self._records.items()}
+
+    def build_report(self) -> dict:
+        """Per-topic counts, stamps, gaps and expected counts (up to the last /clock)."""
+        end = self.last_clock_ns
+        topics = {}
+        for name, counter in self.gaps.items():
+            entry = counter.as_dict()
+            entry['type'] = self.specs[name].msgtype
+            exp = None
+            if end is not None and counter.first_ns is not None:
+                exp = expected_count(self.specs[name], counter.first_ns, end)
+            entry['expected_to_last_clock'] = exp
+            entry['stamp_errors'] = self.errors.get(name, 0)
+            topics[name] = entry
+        wall = self._wall() - self._t_open
+        total = sum(self.counts.values())
+        return {'bag': str(self.bag_dir), 'last_clock_ns': end, 'wall_s': round(wall, 3),
+                'messages': total, 'chunks': self.writer.chunks_flushed,
+                'all_ok': all(c.ok for c in self.gaps.values()), 'topics': topics}
+
+    def close(self) -> str:
+        """Finish the bag and write recording_report.json; return the summary text."""
+        if self.report is None:
+            self.writer.close()
+            self.report = self.build_report()
+            (self.bag_dir / REPORT_NAME).write_text(json.dumps(self.report, indent=1))
+        return summary_text(self.report)
+
+
+def summary_text(report: dict) -> str:
+    """One line per topic: count, first/last stamp [s], missing messages and gaps."""
+    lines = [f'bag {report["bag"]}: {report["messages"]} messages, last /clock '
+             f'{_sec(report["last_clock_ns"])}']
+    width = max((len(n) for n in report['topics']), default=10)
+    for name, e in report['topics'].items():
+        flags = []
+        if e['missing']:
+            flags.append(f'{e["missing"]} missing in {e["gaps"]} gaps')
+        if e['out_of_order']:
+            flags.append(f'{e["out_of_order"]} out of order')
+        if e['off_grid']:
+            flags.append(f'{e["off_grid"]} off grid')
+        exp = e['expected_to_last_clock']
+        if exp is not None and exp != e['count']:
+            flags.append(f'expected {exp}')
+        lines.append(f'  {name:<{width}} {e["count"]:>8}  {_sec(e["first_ns"])} .. '
+                     f'{_sec(e["last_ns"])}  {"; ".join(flags) or "no gaps"}')
+    return '\n'.join(lines)
+
+
+def _sec(t_ns: int | None) -> str:
+    return '-' if t_ns is None else f'{t_ns / 1e9:.3f} s'
