@@ -30,10 +30,14 @@ from ssm_vehicle_sim.core.errors import CommandError
 from ssm_vehicle_sim.core.params import VehicleSimParams
 from ssm_vehicle_sim.core.plant import Command, Plant, PlantOutput, yaw_to_quaternion
 from ssm_vehicle_sim.core.schedule import CommandSchedule
+from ssm_vehicle_sim.core.course import LapCounter, course_from_params
 from ssm_vehicle_sim.core.gates import FollowerGate, StartGate
 
 STEP_NS = 1_000_000
 COMMAND_TOPIC = '/ssm/controller/command'
+STATUS_CHANNELS = ('sim_time', 'lap', 'progress', 'speed', 'real_time_factor', 'late_commands',
+                   'rejected_commands', 'friction_case')
+STATUS_PERIOD_STEPS = 100  # 10 Hz of sim time
 TYRE_CHANNELS = ('front_slip_angle', 'rear_slip_angle', 'front_lateral_force', 'rear_lateral_force',
                  'rear_friction_force', 'drive_force', 'front_axle_speed', 'rear_axle_speed',
                  'friction_case', 'drive_enabled')
@@ -80,6 +84,7 @@ class VehicleSimNode(Node):
         self.pub_odom = self.create_publisher(Odometry, '/ssm/vehicle/odom', stream)
         self.pub_joints = self.create_publisher(JointState, '/ssm/vehicle/joint_states', stream)
         self.pub_tyres = self.create_publisher(JointState, '/ssm/vehicle/tyre_state', stream)
+        self.pub_status = self.create_publisher(JointState, '/ssm/vehicle/status', qos.latched())
         self.create_subscription(JointState, COMMAND_TOPIC, self._on_command, stream)
         self.followers = FollowerGate(p.ros.followers, p.ros.follower_window_steps * STEP_NS)
         for topic in p.ros.followers:
@@ -93,6 +98,10 @@ class VehicleSimNode(Node):
         self._joints = JointState()
         self._joints.name = ['camera_arm', 'rear_steer']
         self._tyres = named_values.make(TYRE_CHANNELS)
+        self._status = named_values.make(STATUS_CHANNELS)
+        self.course = course_from_params(p.course)
+        self.laps = LapCounter(self.course)
+        self._wall_start = 0.0
 
         self.started = False
         self.finished = False
@@ -116,7 +125,7 @@ class VehicleSimNode(Node):
             return
         self._start_timer.cancel()
         self.started = True
-        self._last_progress_wall = time.monotonic()
+        self._last_progress_wall = self._wall_start = time.monotonic()
         self.get_logger().info('graph ready: sim time starts')
         self._publish(self.plant.output())
         if self.lockstep:
@@ -231,6 +240,24 @@ class VehicleSimNode(Node):
         self.pub_tyres.publish(named_values.fill(self._tyres, t, tyre_values(out)))
         if not all(map(math.isfinite, (out.x, out.y, out.theta))):
             self.stop.fail(f'state became non-finite at t = {t / 1e9:.3f} s')
+        self._track_laps(out)
+
+    def _track_laps(self, out: PlantOutput) -> None:
+        """Lap counting on the front axle; publishes the 10 Hz status; ends after sim.laps."""
+        c, s = math.cos(out.theta), math.sin(out.theta)
+        lf = self.params.vehicle.l_f
+        progress = self.course.progress(out.x + lf * c, out.y + lf * s)
+        laps = self.laps.update(progress)
+        want = self.params.sim.laps
+        if want and laps >= want and not self.total_steps:
+            self.total_steps = out.t_ns // STEP_NS + 1  # this state is the last one
+        if out.t_ns % (STATUS_PERIOD_STEPS * STEP_NS) == 0:
+            wall = time.monotonic() - self._wall_start
+            rtf = out.t_ns / 1e9 / wall if wall > 0 else 0.0
+            late = self.rt_late_steps if not self.lockstep else 0
+            self.pub_status.publish(named_values.fill(self._status, out.t_ns, (
+                out.t_ns / 1e9, laps, progress, math.hypot(out.vx, out.vy), rtf, late,
+                self.rejected_commands, out.friction_case)))
 
 
 def main(args=None) -> None:
