@@ -30,7 +30,7 @@ from ssm_vehicle_sim.core.errors import CommandError
 from ssm_vehicle_sim.core.params import VehicleSimParams
 from ssm_vehicle_sim.core.plant import Command, Plant, PlantOutput, yaw_to_quaternion
 from ssm_vehicle_sim.core.schedule import CommandSchedule
-from ssm_vehicle_sim.core.course import LapCounter, course_from_params
+from ssm_vehicle_sim.core.course import LapCounter
 from ssm_vehicle_sim.core.gates import FollowerGate, StartGate
 
 STEP_NS = 1_000_000
@@ -86,7 +86,7 @@ class VehicleSimNode(Node):
         self.pub_tyres = self.create_publisher(JointState, '/ssm/vehicle/tyre_state', stream)
         self.pub_status = self.create_publisher(JointState, '/ssm/vehicle/status', qos.latched())
         self.create_subscription(JointState, COMMAND_TOPIC, self._on_command, stream)
-        self.followers = FollowerGate(p.ros.followers, p.ros.follower_window_steps * STEP_NS)
+        self.followers = FollowerGate(p.ros.followers, p.sim.follower_window_steps * STEP_NS)
         for topic in p.ros.followers:
             self.create_subscription(Clock, topic, self._follower_callback(topic), qos.stream(100))
         self.start_gate = StartGate(p.ros.wait_for_nodes)
@@ -99,7 +99,7 @@ class VehicleSimNode(Node):
         self._joints.name = ['camera_arm', 'rear_steer']
         self._tyres = named_values.make(TYRE_CHANNELS)
         self._status = named_values.make(STATUS_CHANNELS)
-        self.course = course_from_params(p.course)
+        self.course = p.course.build()
         self.laps = LapCounter(self.course)
         self._wall_start = 0.0
 

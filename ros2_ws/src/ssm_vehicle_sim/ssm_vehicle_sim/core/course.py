@@ -18,7 +18,6 @@ from typing import Literal
 
 import numpy as np
 
-from ssm_common.params import ParameterError, param
 from ssm_vehicle_sim.core.errors import CourseError
 
 SegmentKind = Literal['straight', 'curve']
@@ -180,33 +179,3 @@ class LapCounter:
         self._last = s
         return self.laps
 
-
-@dataclass(frozen=True)
-class CourseParams:
-    """The course as ROS parameters (group ``course``), shared by the plant and the camera.
-
-    Scenario files set it once under ``/**`` so every node sees the same course.
-    """
-
-    straight_length: float = param(0.7, 'length of each straight of the oval', unit='m', low=0.0, high=20.0)
-    radius: float = param(0.5, 'radius of the semicircles (centreline)', unit='m', low=0.05, high=20.0)
-    tape_width: float = param(0.02, 'width of the white guide tape', unit='m', low=0.001, high=0.2)
-    tape_gaps: tuple[float, ...] = param(
-        (), 'covered stretches of tape as flat pairs [s_start, s_end, ...] of centreline progress '
-        'from the start point A', unit='m', low=0.0, high=1000.0)
-
-    def check(self) -> None:
-        """Gaps come in pairs inside one lap (raises ParameterError otherwise)."""
-        if len(self.tape_gaps) % 2:
-            raise ParameterError('course.tape_gaps: give pairs [s_start, s_end, ...]; got an odd count')
-        try:
-            course_from_params(self)
-        except CourseError as exc:
-            raise ParameterError(f'course.tape_gaps: {exc}') from exc
-
-
-def course_from_params(p: CourseParams) -> Course:
-    """The ``Course`` described by a ``CourseParams`` group (start point A fixed at Table 2's)."""
-    gaps = tuple(zip(p.tape_gaps[0::2], p.tape_gaps[1::2]))
-    return Course(straight_length=p.straight_length, radius=p.radius, tape_width=p.tape_width,
-                  start_x=-p.radius, start_y=-p.radius, gaps=gaps)
