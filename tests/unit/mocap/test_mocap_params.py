@@ -1,0 +1,61 @@
+"""MocapParams: YAML defaults, ranges and cross-field rules."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import yaml
+
+from ssm_common.params import ParameterError, flatten_defaults, from_flat
+from ssm_mocap.core import MocapParams
+
+YAML = Path(__file__).resolve().parents[3] / 'ros2_ws/src/ssm_mocap/config/mocap.yaml'
+
+
+def _flatten(tree: dict, prefix: str = '') -> dict:
+    out = {}
+    for key, value in tree.items():
+        if isinstance(value, dict):
+            out.update(_flatten(value, f'{prefix}{key}.'))
+        else:
+            out[prefix + key] = tuple(value) if isinstance(value, list) else value
+    return out
+
+
+def test_yaml_equals_dataclass_defaults():
+    doc = yaml.safe_load(YAML.read_text())
+    assert list(doc) == ['mocap']
+    assert list(doc['mocap']) == ['ros__parameters']
+    got = _flatten(doc['mocap']['ros__parameters'])
+    want = flatten_defaults(MocapParams)
+    assert got == want
+    assert {k: type(v) for k, v in got.items()} == {k: type(v) for k, v in want.items()}
+
+
+def test_defaults_model_the_proreflex():
+    p = MocapParams()
+    assert p.sample_rate == 240
+    assert p.noise_limit == pytest.approx(0.2e-3)
+    assert p.noise_limit / p.noise_sigma == pytest.approx(3.0, rel=1e-3)
+    assert (p.front_offset, p.rear_offset) == (0.075, 0.15)
+
+
+@pytest.mark.parametrize('values, name', [
+    ({'volume_min': [0.0, 0.0, 0.0], 'volume_max': [1.0, 0.0, 1.0]}, 'volume_min/volume_max'),
+    ({'volume_min': [0.0, 0.0]}, 'volume_min'),
+    ({'noise_sigma': 1e-4, 'noise_limit': 5e-5}, 'noise_limit'),
+    ({'noise_sigma': -1e-4}, 'noise_sigma'),
+    ({'sample_rate': 0}, 'sample_rate'),
+    ({'occlusion_probability': 1.5}, 'occlusion_probability'),
+    ({'occlusion_length': 0}, 'occlusion_length'),
+    ({'noise_limit': float('nan')}, 'noise_limit'),
+])
+def test_bad_values_are_refused_naming_the_parameter(values, name):
+    with pytest.raises(ParameterError) as info:
+        from_flat(MocapParams, values)
+    assert str(info.value).startswith(name)
+
+
+def test_noise_off_needs_no_limit_rule():
+    p = from_flat(MocapParams, {'noise_sigma': 0.0, 'noise_limit': 1e-6})
+    assert p.noise_sigma == 0.0
