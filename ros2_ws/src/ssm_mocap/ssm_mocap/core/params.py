@@ -50,6 +50,9 @@ class MocapParams:
         unit='m')
     export_path: str = param(
         '', 'ProReflex-like tab-separated text file written during the run (empty = no file)')
+    executor: str = param(
+        'single_threaded', 'rclpy executor of the node (see ssm_common.spin)',
+        choices=('single_threaded', 'events'))
 
     def check(self) -> None:
         """Cross-field rules: a 3-D capture box with positive extent, a sane truncation."""

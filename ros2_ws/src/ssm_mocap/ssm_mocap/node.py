@@ -1,0 +1,139 @@
+"""Node ``mocap``: the ProReflex emulation on the ROS graph.
+
+Subscribes ``/ssm/vehicle/odom`` (nav_msgs/Odometry, 1 kHz, CG pose in frame course, twist
+in base_link) and publishes ``/ssm/mocap/markers`` (geometry_msgs/PoseArray at 240 Hz of sim
+time, frame mocap, poses[0] front marker, poses[1] rear, identity orientation, [m], NaN when
+lost) and ``/ssm/mocap/progress`` (rosgraph_msgs/Clock, every 10 accepted states: the newest
+state stamp fully processed, for the plant's lockstep). Time comes only from the odometry
+stamps; nothing is published before the first state. Bad states (NaN/inf, stamps not
+increasing) are counted, logged at most once per second and skipped.
+
+All modelling lives in :mod:`ssm_mocap.core`; this module declares parameters, converts
+messages and calls the core.
+"""
+from __future__ import annotations
+
+import math
+import sys
+from typing import Any
+
+from geometry_msgs.msg import Pose, PoseArray
+from nav_msgs.msg import Odometry
+from rclpy.context import Context
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+
+from ssm_common import qos, spin, stamps
+from ssm_common.ros_params import declare_params
+from ssm_mocap.core import (ExportError, MarkerSample, MocapEmulator, MocapParams,
+                            NonFiniteStateError, StampOrderError, TsvExporter)
+
+NODE_NAME = 'mocap'
+ODOM_TOPIC = '/ssm/vehicle/odom'
+MARKERS_TOPIC = '/ssm/mocap/markers'
+PROGRESS_TOPIC = '/ssm/mocap/progress'
+FRAME_ID = 'mocap'
+#: Accepted states between two progress messages.
+PROGRESS_EVERY = 10
+
+
+def yaw_of(q: Any) -> float:
+    """Heading [rad] of a ``geometry_msgs/Quaternion`` (rotation about z, in (-pi, pi])."""
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+class MocapNode(Node):
+    """Feeds each odometry message to a :class:`MocapEmulator` and publishes its samples.
+
+    Attributes:
+        params: the validated :class:`MocapParams`.
+        emulator: the core (its counters: samples, occluded, out_of_volume).
+        rejected: odometry messages refused (non-finite values, stamps not increasing).
+    """
+
+    def __init__(self, *, context: Context | None = None, stop: spin.StopFlag | None = None,
+                 **node_kwargs: Any) -> None:
+        """Raises ParameterError (bad parameter) or NodeFailure (export file not writable).
+
+        ``stop`` (from ``ssm_common.spin.run``) ends the process with exit code 1 when the
+        export file fails during the run; without it the ExportError propagates.
+        """
+        super().__init__(NODE_NAME, context=context, **node_kwargs)
+        self.params: MocapParams = declare_params(self, MocapParams)
+        self.emulator = MocapEmulator(self.params)
+        self.rejected = 0
+        self._stop = stop
+        self._accepted = 0
+        try:
+            self._exporter = (TsvExporter(self.params.export_path, self.params.sample_rate)
+                              if self.params.export_path else None)
+        except ExportError as exc:
+            raise spin.NodeFailure(str(exc)) from exc
+        self._markers = PoseArray()
+        self._markers.header.frame_id = FRAME_ID
+        self._markers.poses = [Pose(), Pose()]  # orientation defaults to identity
+        self._progress = Clock()
+        self._markers_pub = self.create_publisher(PoseArray, MARKERS_TOPIC, qos.stream())
+        self._progress_pub = self.create_publisher(Clock, PROGRESS_TOPIC, qos.stream(depth=10))
+        self._sub = self.create_subscription(Odometry, ODOM_TOPIC, self._on_odom, qos.stream())
+        self.get_logger().info(
+            f'ProReflex emulation at {self.params.sample_rate} Hz, markers front '
+            f'+{self.params.front_offset} m / rear -{self.params.rear_offset} m, error sigma '
+            f'{self.params.noise_sigma * 1e3:.4f} mm within +-{self.params.noise_limit * 1e3:.3f} mm, '
+            f'seed {self.params.seed}, export {self.params.export_path or "off"}')
+
+    def _on_odom(self, msg: Odometry) -> None:
+        t_ns = stamps.from_msg(msg.header.stamp)
+        pose, twist = msg.pose.pose, msg.twist.twist
+        theta = yaw_of(pose.orientation)
+        c, s = math.cos(theta), math.sin(theta)
+        v_fwd, v_left = twist.linear.x, twist.linear.y
+        try:
+            samples = self.emulator.feed(t_ns, pose.position.x, pose.position.y, theta,
+                                         c * v_fwd - s * v_left, s * v_fwd + c * v_left,
+                                         twist.angular.z)
+        except (NonFiniteStateError, StampOrderError) as exc:
+            self.rejected += 1
+            self.get_logger().warning(f'odometry message refused ({self.rejected} so far): {exc}',
+                                      throttle_duration_sec=1.0)
+            return
+        for sample in samples:
+            self._publish(sample)
+        self._accepted += 1
+        if self._accepted % PROGRESS_EVERY == 0:
+            stamps.to_msg(t_ns, self._progress.clock)
+            self._progress_pub.publish(self._progress)
+
+    def _publish(self, sample: MarkerSample) -> None:
+        stamps.to_msg(sample.t_ns, self._markers.header.stamp)
+        for pose, (x, y, z) in zip(self._markers.poses, sample.positions.tolist()):
+            pose.position.x, pose.position.y, pose.position.z = x, y, z
+        self._markers_pub.publish(self._markers)
+        if self._exporter is not None:
+            try:
+                self._exporter.write(sample)
+            except ExportError as exc:
+                self._exporter = None
+                if self._stop is None:
+                    raise
+                self._stop.fail(str(exc))
+
+    def close(self) -> None:
+        """Finish the export file and log the counters (call once, before destroy_node)."""
+        e = self.emulator
+        self.get_logger().info(
+            f'{e.samples} samples; lost front/rear: occluded {e.occluded[0]}/{e.occluded[1]}, '
+            f'out of volume {e.out_of_volume[0]}/{e.out_of_volume[1]}; '
+            f'{self.rejected} odometry messages refused')
+        if self._exporter is not None:
+            self._exporter.close()
+
+
+def main(args: list[str] | None = None) -> None:
+    """Console script ``mocap``: exit 0 on SIGINT/SIGTERM, 1 on a failure, 2 on a bad parameter."""
+    sys.exit(spin.run(lambda context, stop: MocapNode(context=context, stop=stop),
+                      name=NODE_NAME, args=args, executor=lambda node: node.params.executor))
+
+
+if __name__ == '__main__':
+    main()
