@@ -27,7 +27,7 @@ from mcap.exceptions import McapError
 from mcap.reader import SeekingReader
 from mcap.summary import Summary
 
-from ssm_tools.bag_writer import typestore
+from ssm_tools.bag_writer import deserialize
 from ssm_tools.errors import (BagCorruptError, BagError, BagNotFoundError, BagTruncatedError,
                               MetadataInvalidError, MetadataMissingError, SummaryMissingError,
                               TopicNotFoundError, repair_hint)
@@ -158,6 +158,13 @@ class Bag:
             raise BagCorruptError(f'{self.mcap_path}: a chunk cannot be decoded ({exc}); '
                                   f'{repair_hint(self.path)}') from exc
 
+    def _decode(self, data: bytes, msgtype: str, topic: str) -> Any:
+        try:
+            return deserialize(data, msgtype)
+        except ValueError as exc:
+            raise BagCorruptError(f'{self.path}: a message of {topic} is not a valid {msgtype} '
+                                  f'({exc})') from exc
+
     def read_raw(self, topic: str) -> Iterator[tuple[int, bytes]]:
         """Yield ``(t_ns, serialized CDR bytes)`` of ``topic`` in log-time order."""
         self.require(topic)
@@ -170,9 +177,9 @@ class Bag:
         if topic in self._cache:
             yield from zip(self._cache[topic][0].tolist(), self._cache[topic][1])
             return
-        msgtype, ts = self._types[topic], typestore()
+        msgtype = self._types[topic]
         for _, t, data in self._iter([topic]):
-            yield t, ts.deserialize_cdr(data, msgtype)
+            yield t, self._decode(data, msgtype, topic)
 
     def preload(self, topics: Iterable[str]) -> None:
         """Deserialise several topics in one pass over the file and keep them cached."""
@@ -181,11 +188,10 @@ class Bag:
             self.require(t)
         if not want:
             return
-        ts = typestore()
         got: dict[str, tuple[list[int], list[Any]]] = {t: ([], []) for t in want}
         for topic, t, data in self._iter(want):
             got[topic][0].append(t)
-            got[topic][1].append(ts.deserialize_cdr(data, self._types[topic]))
+            got[topic][1].append(self._decode(data, self._types[topic], topic))
         for topic, (times, msgs) in got.items():
             self._cache[topic] = (np.array(times, dtype=np.int64), msgs)
 

@@ -101,7 +101,10 @@ def named_scalars(bag: 'Bag', topic: str) -> dict[str, np.ndarray]:
 
 @dataclass(frozen=True)
 class Markers:
-    """Mocap samples: stamps [ns], front and rear marker positions (N, 3) [m], NaN occluded."""
+    """Mocap samples: stamps [ns], front and rear marker positions (N, 3) [m].
+
+    An occluded marker (or one missing from the message) is NaN in all three coordinates.
+    """
 
     t_ns: np.ndarray
     front: np.ndarray
@@ -120,5 +123,7 @@ def markers(bag: 'Bag', topic: str = MARKERS) -> Markers:
     pts = np.full((len(msgs), 2, 3), np.nan)
     for i, m in enumerate(msgs):
         for j, p in enumerate(m.poses[:2]):
-            pts[i, j] = (p.position.x, p.position.y, p.position.z)
+            xyz = (p.position.x, p.position.y, p.position.z)
+            if all(np.isfinite(xyz)):  # a marker with any NaN coordinate is occluded
+                pts[i, j] = xyz
     return Markers(t, pts[:, 0], pts[:, 1])

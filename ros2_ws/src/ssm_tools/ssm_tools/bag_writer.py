@@ -41,6 +41,27 @@ def typestore():
     return _TYPESTORE
 
 
+def deserialize(data: bytes | memoryview, msgtype: str) -> Any:
+    """Deserialise CDR ``data`` of ``msgtype`` with rosbags, tolerating trailing padding.
+
+    rclpy / Fast DDS serialise some messages (e.g. a JointState with empty ``velocity``) with
+    more trailing bytes than rosbags' strict size check allows; the fields are unaffected.
+
+    Raises:
+        ValueError: not CDR, or the data ends before the message does.
+    """
+    if len(data) < 4 or data[0] != 0 or data[1] not in (0, 1):
+        raise ValueError(f'{msgtype}: not a CDR message (encapsulation {bytes(data[:2]).hex()})')
+    ts = typestore()
+    msgdef = ts.get_msgdef(msgtype)
+    func = msgdef.deserialize_cdr_le if data[1] else msgdef.deserialize_cdr_be
+    try:
+        message, pos = func(memoryview(data)[4:], 0, msgdef.cls, ts)
+    except Exception as exc:  # struct.error, UnicodeDecodeError, IndexError ...
+        raise ValueError(f'{msgtype}: cannot deserialise ({exc})') from exc
+    return message
+
+
 def qos_profile(spec: TopicSpec) -> dict[str, Any]:
     """The offered QoS of a topic as rosbag2 v9 metadata spells it."""
     return {'history': 'keep_last', 'depth': spec.depth, 'reliability': 'reliable',

@@ -1,0 +1,191 @@
+"""Repair a damaged bag: recover what is readable of its MCAP file and rewrite it.
+
+A recorder killed with SIGKILL (or a full disk) leaves an MCAP file without summary and
+footer, cut anywhere, and no metadata.yaml. ``repair`` reads records sequentially with the
+mcap ``StreamReader`` until the first one that is incomplete or fails its CRC, writes the
+recovered messages to a new, indexed MCAP file plus metadata.yaml (the damaged file is kept
+beside it as ``*.mcap.damaged``), and reports per topic what was recovered (count, last
+stamp) and what was lost: the bytes of the unreadable tail, and the messages the topic's
+stamp grid says are missing up to the last recovered /clock.
+"""
+from __future__ import annotations
+
+import json
+import shutil
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+from mcap.records import Channel, Chunk, DataEnd, Footer, Message, Schema
+from mcap.stream_reader import StreamReader, breakup_chunk
+
+from ssm_tools.bag import check_mcap, find_mcap, read_metadata
+from ssm_tools.bag_writer import BagWriter
+from ssm_tools.errors import BagError, RepairError
+from ssm_tools.gaps import GapCounter
+from ssm_tools.topics import expected_count, spec_for
+
+_READ_ERRORS = (Exception,)  # any decoding failure marks the start of the damaged tail
+
+
+@dataclass
+class TopicRecovery:
+    """What repair recovered of one topic (stamps [ns])."""
+
+    type: str
+    count: int
+    first_ns: int | None
+    last_ns: int | None
+    expected: int | None  # by the topic's grid, up to the last recovered /clock
+    missing: int | None   # expected - count (holes plus the lost tail)
+    gaps: int             # holes inside the recovered stamps
+
+
+@dataclass
+class RepairReport:
+    """Outcome of ``repair``: what was wrong, what was recovered, what was lost."""
+
+    bag_dir: str
+    problem: str
+    rewritten: bool
+    original_bytes: int
+    recovered_bytes: int        # readable prefix of the damaged file [B]
+    lost_tail_bytes: int        # unreadable tail [B]
+    damaged_copy: str | None
+    last_clock_ns: int | None
+    messages: int
+    topics: dict[str, TopicRecovery] = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        """JSON-ready form."""
+        return asdict(self)
+
+    def text(self) -> str:
+        """Human summary: one line for the file, one per topic."""
+        if not self.rewritten:
+            return f'{self.bag_dir}: {self.problem}; nothing to repair'
+        lines = [f'{self.bag_dir}: {self.problem}',
+                 f'  recovered {self.messages} messages from {self.recovered_bytes} of '
+                 f'{self.original_bytes} bytes; lost tail {self.lost_tail_bytes} bytes; '
+                 f'damaged file kept as {self.damaged_copy}']
+        width = max((len(n) for n in self.topics), default=10)
+        for name, r in self.topics.items():
+            last = '-' if r.last_ns is None else f'{r.last_ns / 1e9:.3f} s'
+            lost = '' if r.missing is None else f', missing {r.missing} of {r.expected}'
+            lines.append(f'  {name:<{width}} {r.count:>8} recovered, last {last}{lost}')
+        return '\n'.join(lines)
+
+
+def diagnose(bag_dir: Path) -> str | None:
+    """What is wrong with the bag (one phrase), or None when it opens cleanly."""
+    from ssm_tools.bag import open_bag
+    try:
+        open_bag(bag_dir)
+    except BagError as exc:
+        return f'{type(exc).__name__}: {str(exc).split(";")[0]}'
+    return None
+
+
+def _scan(mcap_path: Path) -> tuple[dict[int, Schema], dict[int, Channel], list[Message], int]:
+    """Schemas, channels and messages of the readable prefix, and that prefix's length [B]."""
+    size = mcap_path.stat().st_size
+    schemas: dict[int, Schema] = {}
+    channels: dict[int, Channel] = {}
+    messages: list[Message] = []
+    good = 0
+    with mcap_path.open('rb') as f:
+        reader = StreamReader(f, emit_chunks=True, validate_crcs=False, record_size_limit=size)
+        records = reader.records
+        try:
+            first = next(records)
+        except _READ_ERRORS as exc:
+            raise RepairError(f'{mcap_path} has no readable MCAP header ({exc}); nothing '
+                              'can be recovered') from exc
+        good = reader._stream.count
+        del first
+        while True:
+            try:
+                rec = next(records)
+                inner = breakup_chunk(rec, validate_crc=True) if isinstance(rec, Chunk) else [rec]
+            except StopIteration:
+                break
+            except _READ_ERRORS:
+                break
+            for r in inner:
+                if isinstance(r, Schema):
+                    schemas[r.id] = r
+                elif isinstance(r, Channel):
+                    channels[r.id] = r
+                elif isinstance(r, Message):
+                    messages.append(r)
+            good = reader._stream.count
+            if isinstance(rec, (DataEnd, Footer)):
+                break
+    return schemas, channels, messages, good
+
+
+def repair(bag_dir: Path | str, *, force: bool = False) -> RepairReport:
+    """Recover the readable part of a damaged bag in place (see module docstring).
+
+    Args:
+        bag_dir: the bag directory.
+        force: rewrite even a bag that opens cleanly.
+
+    Raises:
+        BagNotFoundError: no bag there. RepairError: not even the MCAP header is readable.
+    """
+    bag_dir = Path(bag_dir)
+    mcap_path = find_mcap(bag_dir)
+    size = mcap_path.stat().st_size
+    problem = diagnose(bag_dir)
+    if problem is None and not force:
+        return RepairReport(str(bag_dir), 'bag is intact', False, size, size, 0, None, None, 0)
+    custom: dict[str, str] = {}
+    try:
+        custom = dict(read_metadata(bag_dir).get('custom_data') or {})
+    except BagError:
+        pass
+    schemas, channels, messages, good = _scan(mcap_path)
+    tmp = bag_dir.parent / f'.{bag_dir.name}.repair'
+    if tmp.exists():
+        shutil.rmtree(tmp)
+    writer = BagWriter(tmp / bag_dir.name, custom_data=custom, max_chunk_bytes=4 << 20,
+                       max_chunk_age_s=1e9)
+    recs, gap = {}, {}
+    for cid, ch in channels.items():
+        msgtype = schemas[ch.schema_id].name if ch.schema_id in schemas else None
+        if msgtype is None:
+            continue
+        spec = spec_for(ch.topic, msgtype)
+        recs[cid] = writer.add_topic(spec)
+        gap[cid] = GapCounter(spec)
+    last_clock = None
+    for m in messages:
+        if m.channel_id not in recs:
+            continue
+        writer.write(recs[m.channel_id], m.log_time, m.data)
+        gap[m.channel_id].feed(m.log_time)
+        if channels[m.channel_id].topic == '/clock':
+            last_clock = m.log_time if last_clock is None else max(last_clock, m.log_time)
+    writer.close()
+    damaged = mcap_path.with_name(mcap_path.name + '.damaged')
+    mcap_path.replace(damaged)
+    new_mcap = writer.mcap_path
+    shutil.move(str(new_mcap), str(bag_dir / new_mcap.name))
+    shutil.move(str(writer.bag_dir / 'metadata.yaml'), str(bag_dir / 'metadata.yaml'))
+    shutil.rmtree(tmp)
+    check_mcap(bag_dir / new_mcap.name, bag_dir)  # the result must open
+    topics = {}
+    for cid, rec in recs.items():
+        g = gap[cid]
+        exp = None
+        if last_clock is not None and rec.spec.grid != 'none':
+            exp = expected_count(rec.spec, g.first_ns if g.first_ns is not None else 0,
+                                 last_clock)
+        topics[rec.spec.name] = TopicRecovery(
+            rec.spec.msgtype, rec.count, g.first_ns, g.last_ns, exp,
+            None if exp is None else max(0, exp - rec.count), g.gaps)
+    report = RepairReport(str(bag_dir), problem or 'forced rewrite', True, size, good,
+                          size - good, str(damaged), last_clock, sum(r.count for r in recs.values()),
+                          topics)
+    (bag_dir / 'repair_report.json').write_text(json.dumps(report.to_dict(), indent=1))
+    return report
