@@ -48,7 +48,9 @@ def cmd_check(args: argparse.Namespace) -> int:
     times = b.log_times()
     clock = times.get('/clock')
     end = int(clock.max()) if clock is not None and len(clock) else None
-    clean = True
+    clean = bool(times) and any(len(t) for t in times.values())
+    if not clean:
+        print(f'BAD {b.path}: the bag holds no messages')
     for topic, t in sorted(times.items()):
         spec = TOPICS.get(topic) or spec_for(topic, b.topics()[topic])
         g = check_stamps(spec, t)

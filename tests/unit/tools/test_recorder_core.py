@@ -1,0 +1,89 @@
+"""Recorder core without ROS: parameters, log times, gap counting, progress, report."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+import yaml
+from rclpy.serialization import serialize_message
+
+from ssm_common.params import ParameterError, flatten_defaults, from_flat
+from ssm_tools import bag
+from ssm_tools.gaps import check_stamps
+from ssm_tools.recorder import REPORT_NAME, RecorderCore, RecorderParams
+from ssm_tools.topics import TOPICS, expected_count, mocap_stamp
+
+CONFIG = Path(__file__).resolve().parents[3] / 'ros2_ws/src/ssm_tools/config/recorder.yaml'
+
+
+def test_yaml_equals_dataclass_defaults():
+    values = yaml.safe_load(CONFIG.read_text())['recorder']['ros__parameters']
+    defaults = flatten_defaults(RecorderParams)
+    assert set(values) == set(defaults)
+    for name, value in defaults.items():
+        assert (tuple(values[name]) if isinstance(value, tuple) else values[name]) == value, name
+
+
+def test_params_reject_bad_values():
+    with pytest.raises(ParameterError):
+        from_flat(RecorderParams, {'compression': 'gzip'})
+    with pytest.raises(ParameterError, match='twice'):
+        from_flat(RecorderParams, {'topics': ('/clock', '/clock')})
+    with pytest.raises(ParameterError, match='not in the topic table'):
+        from_flat(RecorderParams, {'topics': ('/ssm/unknown',)})
+    p = from_flat(RecorderParams, {'topics': ('/x:std_msgs/msg/String',),
+                                   'custom_data': 'l_f=0.08, l_r=0.14'})
+    assert p.custom_dict() == {'l_f': '0.08', 'l_r': '0.14'}
+    assert p.topic_specs()[0].msgtype == 'std_msgs/msg/String'
+
+
+def _clock(t_ns):
+    from rosgraph_msgs.msg import Clock
+    c = Clock()
+    c.clock.sec, c.clock.nanosec = divmod(t_ns, 10**9)
+    return serialize_message(c)
+
+
+def test_core_counts_gaps_progress_and_log_times(tmp_path):
+    from nav_msgs.msg import Odometry
+    from std_msgs.msg import String
+    p = from_flat(RecorderParams, {'output_dir': str(tmp_path / 'bag'), 'topics': (
+        '/clock', '/ssm/vehicle/odom', '/ssm/controller/state', '/ssm/camera/image_raw')})
+    core = RecorderCore(p)
+    odom = Odometry()
+    progress = []
+    for k in range(100):
+        t = k * 1_000_000
+        r = core.on_message('/clock', _clock(t))
+        if r is not None:
+            progress.append(r)
+        if k not in (40, 41, 42):
+            odom.header.stamp.sec, odom.header.stamp.nanosec = divmod(t, 10**9)
+            core.on_message('/ssm/vehicle/odom', serialize_message(odom))
+        if k == 55:
+            core.on_message('/ssm/controller/state', serialize_message(String(data='lost')))
+    assert progress == [k * 1_000_000 for k in range(0, 100, 10)]
+    assert core.counts['/ssm/vehicle/odom'] == 97
+    summary = core.close()
+    assert '3 missing in 1 gaps' in summary and 'expected 100' in summary
+    report = json.loads((tmp_path / 'bag' / REPORT_NAME).read_text())
+    odom_r = report['topics']['/ssm/vehicle/odom']
+    assert (odom_r['missing'], odom_r['gaps'], odom_r['expected_to_last_clock']) == (3, 1, 100)
+    assert odom_r['holes_ns'] == [[39_000_000, 43_000_000]]
+    assert report['topics']['/ssm/camera/image_raw']['count'] == 0 and not report['all_ok']
+    b = bag.open_bag(tmp_path / 'bag')
+    (t_state, msg), = list(b.read('/ssm/controller/state'))
+    assert (t_state, msg.data) == (55_000_000, 'lost')  # unstamped: newest /clock
+
+
+def test_gap_grids():
+    mocap = [mocap_stamp(n) for n in range(50) if n != 20]
+    g = check_stamps(TOPICS['/ssm/mocap/markers'], mocap)
+    assert (g.missing, g.gaps, g.off_grid) == (1, 1, 0)
+    g = check_stamps(TOPICS['/ssm/mocap/markers'], [0, 4_166_666, 8_333_333])
+    assert g.off_grid == 1  # 4166666 is not round(1e9 / 240) = 4166667
+    log = check_stamps(TOPICS['/ssm/controller/log'], [0, 10_000_000, 40_000_000, 35_000_000])
+    assert (log.missing, log.out_of_order) == (2, 1)
+    assert expected_count(TOPICS['/ssm/mocap/markers'], 0, 1_000_000_000) == 241
+    assert expected_count(TOPICS['/ssm/vehicle/odom'], 0, 999_000_000) == 1000

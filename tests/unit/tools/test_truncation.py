@@ -1,0 +1,129 @@
+"""Damaged bags: refused with a named BagError, or repaired with the loss reported. No hang."""
+from __future__ import annotations
+
+import random
+import shutil
+import signal
+import subprocess
+import sys
+
+import pytest
+
+from ssm_tools import bag
+from ssm_tools.bag_writer import BagWriter
+from ssm_tools.errors import BagError, BagTruncatedError, MetadataMissingError, RepairError
+from ssm_tools.repair import repair
+from ssm_tools.topics import TOPICS
+from tools_synth import Synth, messages_in, write_synth_bag
+
+
+@pytest.fixture(autouse=True)
+def no_hang():
+    """Fail instead of hanging: every test here must finish within 60 s."""
+    def boom(*_):
+        raise TimeoutError('test exceeded 60 s: something hangs')
+    old = signal.signal(signal.SIGALRM, boom)
+    signal.alarm(60)
+    yield
+    signal.alarm(0)
+    signal.signal(signal.SIGALRM, old)
+
+
+@pytest.fixture(scope='module')
+def intact(tmp_path_factory):
+    d = tmp_path_factory.mktemp('trunc') / 'bag'
+    write_synth_bag(d, Synth(steps=600, drop_odom=()), max_chunk_bytes=16384)
+    return d, messages_in(d)
+
+
+def _cut(src, dst, nbytes, keep_metadata=False):
+    dst.mkdir()
+    data = (src / 'bag_0.mcap').read_bytes()
+    (dst / 'bag_0.mcap').write_bytes(data[:nbytes])
+    if keep_metadata:
+        shutil.copy(src / 'metadata.yaml', dst / 'metadata.yaml')
+    return len(data)
+
+
+def test_random_cuts_are_refused_or_repaired(intact, tmp_path):
+    src, original = intact
+    size = (src / 'bag_0.mcap').stat().st_size
+    rng = random.Random(20240607)
+    cuts = [rng.randrange(0, size) for _ in range(12)] + [0, 5, 30, size - 1, size - 20]
+    repaired = 0
+    for i, n in enumerate(cuts):
+        d = tmp_path / f'cut{i}' / 'bag'
+        d.parent.mkdir()
+        _cut(src, d, n, keep_metadata=bool(i % 2))
+        with pytest.raises(BagError, match='scripts/bag repair'):
+            bag.open_bag(d)
+        try:
+            report = repair(d)
+        except RepairError:
+            assert n < 64, f'cut at {n} of {size} bytes refused although data was there'
+            continue
+        repaired += 1
+        b = bag.open_bag(d)  # the repaired bag opens cleanly
+        assert report.recovered_bytes + report.lost_tail_bytes == n
+        assert report.lost_tail_bytes < 16384 + 4096 + (size - n if n > size - 64 else 0)
+        got = messages_in(d) if sum(b.counts().values()) else {}
+        for topic, msgs in got.items():
+            # what was recovered is exactly a prefix of what was written, per topic
+            assert msgs == original[topic][:len(msgs)]
+            r = report.topics[topic]
+            assert r.count == len(msgs) and r.last_ns == msgs[-1][0]
+        clock = report.topics.get('/clock')
+        if clock and clock.count:
+            assert report.last_clock_ns == (clock.count - 1) * 1_000_000
+            odom = report.topics['/ssm/vehicle/odom']
+            assert odom.expected == clock.count and odom.missing == clock.count - odom.count
+    assert repaired >= 10
+
+
+def test_killed_writer_loses_only_the_open_chunk(tmp_path):
+    """A writer that never closes (SIGKILL) leaves flushed chunks that repair recovers."""
+    from rclpy.serialization import serialize_message
+    from rosgraph_msgs.msg import Clock
+    d = tmp_path / 'bag'
+    w = BagWriter(d, max_chunk_bytes=4096)
+    rec = w.add_topic(TOPICS['/clock'])
+    c = Clock()
+    for k in range(1000):
+        c.clock.nanosec = k * 1_000_000
+        w.write(rec, k * 1_000_000, serialize_message(c))
+    flushed_before = w.chunks_flushed
+    # no close(): the process "dies" here; what reached the OS is on disk
+    with pytest.raises((BagTruncatedError, MetadataMissingError)):
+        bag.open_bag(d)
+    report = repair(d)
+    n = report.topics['/clock'].count
+    per_chunk = 4096 // (len(serialize_message(c)) + 31)
+    assert flushed_before > 0 and 1000 - n <= per_chunk + 1
+    assert report.topics['/clock'].last_ns == (n - 1) * 1_000_000
+    assert bag.open_bag(d).counts()['/clock'] == n
+
+
+def test_intact_bag_needs_no_repair(intact):
+    report = repair(intact[0])
+    assert not report.rewritten and 'intact' in report.text()
+
+
+def test_cli_refuses_damaged_bag_with_exit_code_2(intact, tmp_path):
+    d = tmp_path / 'bag'
+    _cut(intact[0], d, 40000)
+    out = subprocess.run([sys.executable, '-m', 'ssm_tools.bag_cli', 'info', str(d)],
+                         capture_output=True, text=True, timeout=60)
+    assert out.returncode == 2 and 'scripts/bag repair' in out.stderr
+    out = subprocess.run([sys.executable, '-m', 'ssm_tools.bag_cli', 'repair', str(d)],
+                         capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0 and 'recovered' in out.stdout
+    out = subprocess.run([sys.executable, '-m', 'ssm_tools.bag_cli', 'check', str(d)],
+                         capture_output=True, text=True, timeout=60)
+    # the synthetic run writes all topics of a step together: a chunk boundary cuts cleanly
+    assert out.returncode == 0 and 'ok  /clock' in out.stdout and 'BAD' not in out.stdout
+    holed = tmp_path / 'holed'
+    write_synth_bag(holed, Synth(steps=300, drop_odom=(100, 101)))
+    out = subprocess.run([sys.executable, '-m', 'ssm_tools.bag_cli', 'check', str(holed)],
+                         capture_output=True, text=True, timeout=60)
+    assert out.returncode == 1
+    assert 'BAD /ssm/vehicle/odom: 298 messages, expected 300, missing 2 in 1 gaps' in out.stdout
