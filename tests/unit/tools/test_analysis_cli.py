@@ -1,0 +1,54 @@
+"""scripts/analyze and scripts/compare on synthetic bags: files written, metrics consistent."""
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from ssm_tools.analysis import cli, compare
+from tools_synth import Synth, write_synth_bag
+
+
+@pytest.fixture(scope='module')
+def two_bags(tmp_path_factory):
+    root = tmp_path_factory.mktemp('cli')
+    write_synth_bag(root / 'fast' / 'bag', Synth(steps=2500, v=2.0, drop_odom=()))
+    write_synth_bag(root / 'slow' / 'bag', Synth(steps=2500, v=1.0, drift_k=10**9, drop_odom=()))
+    return root
+
+
+def _png_ok(path):
+    data = path.read_bytes()
+    return data[:8] == b'\x89PNG\r\n\x1a\n' and len(data) > 20_000
+
+
+def test_analyze_writes_figures_and_metrics(two_bags, capsys):
+    out = two_bags / 'fast' / 'analysis'
+    assert cli.main([str(two_bags / 'fast' / 'bag')]) == 0
+    assert _png_ok(out / 'fig4_ground_truth.png') and _png_ok(out / 'fig89_mocap.png')
+    m = json.loads((out / 'metrics.json').read_text())
+    assert m['overall']['laps_completed'] == 1 and m['overall']['drift_count'] == 1
+    assert m['run'] == 'fast'
+    assert 'laps completed 1' in capsys.readouterr().out
+
+
+def test_analyze_refuses_damaged_bag(two_bags, tmp_path, capsys):
+    import shutil
+    d = tmp_path / 'bag'
+    shutil.copytree(two_bags / 'fast' / 'bag', d)
+    (d / 'metadata.yaml').unlink()
+    assert cli.main([str(d), '--out', str(tmp_path / 'a')]) == 2
+    assert 'scripts/bag repair' in capsys.readouterr().err
+
+
+def test_compare_tabulates_side_by_side(two_bags, capsys):
+    out = two_bags / 'cmp'
+    assert compare.main([str(two_bags / 'fast' / 'bag'), str(two_bags / 'slow' / 'bag'),
+                         '--out', str(out)]) == 0
+    assert _png_ok(out / 'compare_fig4.png') and _png_ok(out / 'compare_fig89.png')
+    text = (out / 'compare_metrics.md').read_text()
+    assert text.splitlines()[0] == '| metric | fast | slow |'
+    assert '| drift episodes | 1 | 0 |' in text
+    assert '| mean front axle speed | 2.000 m/s | 1.000 m/s |' in text
+    runs = json.loads((out / 'compare_metrics.json').read_text())
+    assert [r['run'] for r in runs] == ['fast', 'slow']
