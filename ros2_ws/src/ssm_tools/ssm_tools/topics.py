@@ -61,6 +61,7 @@ _TABLE = (
     TopicSpec('/ssm/controller/state', 'std_msgs/msg/String', latched=True, stamp='last_clock',
               grid='none'),
     TopicSpec('/ssm/mocap/markers', 'geometry_msgs/msg/PoseArray', grid='mocap'),
+    TopicSpec('/ssm/vehicle/status', 'sensor_msgs/msg/JointState', latched=True, grid='none'),
     TopicSpec('/ssm/recorder/progress', 'rosgraph_msgs/msg/Clock', stamp='clock', grid='none'),
     TopicSpec('/ssm/mocap/progress', 'rosgraph_msgs/msg/Clock', stamp='clock', grid='none'),
 )
