@@ -1,0 +1,151 @@
+"""Renderer of the taped course as seen by the arm camera: 128 x 128 mono8 frames.
+
+Per pixel, the floor point of its centre ray (precomputed in the camera body frame by
+``CameraModel.ground_rays``) is moved into the course frame by the pose (one 2D rotation +
+translation, ``cv2.transform``). Its distance ``d`` to the centreline has the closed form
+of ``Course.signed_distance``: the oval's centreline is the set of points at distance R from
+the segment joining the two semicircle centres, so ``d = |p - clamp(p, segment)| - R``.
+
+Anti-aliasing: the pixel's floor footprint is treated as an interval of width ``w`` (its
+lateral footprint width, precomputed) centred at ``d`` across the tape; the grey level is
+
+    background + (tape - background) * |[d - w/2, d + w/2] n [-t/2, t/2]| / w
+
+with t the tape width. The overlap has the closed form ``clip(t/2 + w/2 - |d|, 0,
+2 min(w/2, t/2))``. Rays above the horizon show the background. Pixels whose floor point
+lies in a tape gap (``Course.gaps``, by progress) show no tape; the progress test runs only
+when a gap is within the camera's reach on the floor.
+
+A frame is a pure function of (course, model, pose): same inputs give the same bytes.
+Optional sensor effects (``SensorEffects``) are seeded. A Renderer reuses scratch buffers,
+so one instance must not render from two threads at once.
+"""
+from __future__ import annotations
+
+import math
+
+import cv2
+import numpy as np
+
+from ssm_vehicle_sim.core.course import Course
+
+from ssm_camera.core.camera import CameraModel
+from ssm_camera.core.errors import InvalidPoseError
+from ssm_camera.core.sensor import SensorEffects
+
+
+class Renderer:
+    """Draws the course for a camera pose.
+
+    Args:
+        course: the course geometry, tape width and gaps.
+        model: the camera; its ``params`` also give the grey levels and sensor effects.
+    """
+
+    def __init__(self, course: Course, model: CameraModel) -> None:
+        self.course = course
+        self.model = model
+        p = model.params
+        self.shape = (model.intrinsics.height, model.intrinsics.width)
+        self.background = float(p.background_level)
+        self.tape = float(p.tape_level)
+        self.effects = SensorEffects(p)
+        rays = model.ground_rays
+        n = rays.x.size
+        valid = rays.valid.ravel()
+        # floor points as an N x 1 x 2 float32 array for cv2.transform
+        self._body = np.zeros((n, 1, 2), np.float32)
+        self._body[:, 0, 0] = rays.x.ravel()
+        self._body[:, 0, 1] = rays.y.ravel()
+        half_w = np.where(valid, rays.footprint_width.ravel() * 0.5, 1.0).astype(np.float64)
+        half_t = course.tape_width * 0.5
+        self._reach = (half_t + half_w).astype(np.float32)           # t/2 + w/2 [m]
+        self._cap = (2.0 * np.minimum(half_w, half_t)).astype(np.float32)  # largest overlap [m]
+        slope = np.where(valid, (self.tape - self.background) / (2.0 * half_w), 0.0)
+        self._slope = slope.astype(np.float32)                       # DN per metre of overlap
+        # course frame shifted to the middle of the centre segment
+        self._mid_x = 0.5 * (course.left_centre_x + course.right_centre_x)
+        self._mid_y = course.centre_y
+        self._half_len = np.float32(0.5 * course.straight_length)
+        self._radius = np.float32(course.radius)
+        # tape gaps: centreline samples of every gap (5 mm apart) and the camera's reach on the
+        # floor, to skip the progress test when no gap is in view
+        reach = float(np.max(np.hypot(rays.x, rays.y)[rays.valid])) if valid.any() else 0.0
+        self._gap_reach = reach + 0.05 + 0.5 * course.tape_width
+        self._gap_points = _gap_samples(course, 0.005)
+        self._overlap = np.empty(n, np.float32)
+        self._tmp = np.empty(n, np.float32)
+
+    def render(self, x: float, y: float, theta: float, arm_angle: float, *,
+               stamp_ns: int | None = None) -> np.ndarray:
+        """Frame seen with the CG at (x, y) [m], yaw ``theta`` and arm angle ``arm_angle`` [rad].
+
+        Args:
+            stamp_ns: exposure stamp [ns]; keys the sensor noise of this frame when noise is on
+                (ignored otherwise).
+
+        Returns:
+            A new (128, 128) uint8 array, row 0 farthest, column 0 left.
+        """
+        overlap = self.overlap(x, y, theta, arm_angle)
+        if not self.effects.active:
+            out = np.multiply(overlap, self._slope, out=self._tmp)
+            out += np.float32(self.background + 0.5)  # + 0.5 then truncation rounds
+            return out.astype(np.uint8).reshape(self.shape)
+        if stamp_ns is not None and stamp_ns < 0:
+            raise InvalidPoseError(f'stamp_ns = {stamp_ns} must be >= 0 [ns]')
+        scene = overlap * self._slope + np.float32(self.background)
+        return self.effects.apply(scene.reshape(self.shape), stamp_ns)
+
+    def overlap(self, x: float, y: float, theta: float, arm_angle: float) -> np.ndarray:
+        """Per-pixel overlap [m] of the footprint interval with the tape band, flat (H*W,).
+
+        The returned array is a scratch buffer, overwritten by the next call.
+        """
+        for name, value in (('x', x), ('y', y), ('theta', theta), ('arm_angle', arm_angle)):
+            if not math.isfinite(value):
+                raise InvalidPoseError(f'{name} = {value!r} is not a finite number; render needs finite '
+                                       'x, y [m], theta and arm_angle [rad]')
+        lf = self.model.arm_offset
+        psi = theta + arm_angle
+        c, s = math.cos(psi), math.sin(psi)
+        tx = x + lf * math.cos(theta) - self._mid_x
+        ty = y + lf * math.sin(theta) - self._mid_y
+        m = np.array([[c, -s, tx], [s, c, ty]])
+        pts = cv2.transform(self._body, m)
+        px, py = cv2.split(pts)
+        px = px.ravel()
+        py = py.ravel()
+        ax = np.abs(px, out=self._tmp)
+        ax -= self._half_len
+        np.maximum(ax, 0.0, out=ax)
+        dist = cv2.magnitude(ax, py).ravel()  # distance to the centre segment [m]
+        dist -= self._radius
+        np.abs(dist, out=dist)                # |d| to the centreline [m]
+        ov = np.subtract(self._reach, dist, out=self._overlap)
+        np.minimum(ov, self._cap, out=ov)
+        np.maximum(ov, 0.0, out=ov)
+        if self._gap_points is not None:
+            gx = self._gap_points[:, 0] - (tx + self._mid_x)
+            gy = self._gap_points[:, 1] - (ty + self._mid_y)
+            if np.min(gx * gx + gy * gy) <= self._gap_reach ** 2:
+                self._apply_gaps(ov, px, py)
+        return ov
+
+    def _apply_gaps(self, ov: np.ndarray, px: np.ndarray, py: np.ndarray) -> None:
+        idx = np.flatnonzero(ov > 0.0)
+        if idx.size == 0:
+            return
+        s = self.course.progress(px[idx].astype(np.float64) + self._mid_x,
+                                 py[idx].astype(np.float64) + self._mid_y)
+        hidden = np.asarray(self.course.in_gap(s), dtype=bool)
+        ov[idx[hidden]] = 0.0
+
+
+def _gap_samples(course: Course, spacing: float) -> np.ndarray | None:
+    """Centreline points (x, y) [m] at most ``spacing`` [m] apart along every tape gap."""
+    pts = []
+    for a, b in course.gaps:
+        n = max(2, int(math.ceil((b - a) / spacing)) + 1)
+        pts.extend(course.pose_at(s)[:2] for s in np.linspace(a, b, n))
+    return np.array(pts) if pts else None

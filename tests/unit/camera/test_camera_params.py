@@ -1,0 +1,71 @@
+"""CameraParams: YAML defaults, cross-field rules and the chosen optics' derived numbers."""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pytest
+import yaml
+
+from ssm_common.params import ParameterError, flatten_defaults, from_flat
+from ssm_camera.core.camera import CameraModel
+from ssm_camera.core.params import CameraParams
+
+YAML = Path(__file__).resolve().parents[3] / 'ros2_ws/src/ssm_camera/config/camera.yaml'
+
+
+def _flatten(tree: dict, prefix: str = '') -> dict:
+    out = {}
+    for key, value in tree.items():
+        if isinstance(value, dict):
+            out.update(_flatten(value, f'{prefix}{key}.'))
+        else:
+            out[prefix + key] = tuple(value) if isinstance(value, list) else value
+    return out
+
+
+def test_yaml_equals_dataclass_defaults():
+    doc = yaml.safe_load(YAML.read_text())
+    assert list(doc) == ['camera']
+    assert list(doc['camera']) == ['ros__parameters']
+    got = _flatten(doc['camera']['ros__parameters'])
+    want = flatten_defaults(CameraParams)
+    # an empty list has no type in rcl YAML, so empty defaults are left out (and documented)
+    empty = {k for k, v in want.items() if v == ()}
+    assert empty == {'course.tape_gaps'}
+    assert 'tape_gaps' in YAML.read_text()
+    want = {k: v for k, v in want.items() if k not in empty}
+    assert got == want
+    assert {k: type(v) for k, v in got.items()} == {k: type(v) for k, v in want.items()}
+
+
+@pytest.mark.parametrize('values, name', [
+    ({'tape_level': 20, 'background_level': 20}, 'tape_level'),
+    ({'course.tape_gaps': [0.1, 0.2, 0.3]}, 'course.tape_gaps'),
+    ({'course.tape_gaps': [0.3, 0.2]}, 'course'),
+    ({'image_size': 64}, 'image_size'),
+    ({'focal_px': float('nan')}, 'focal_px'),
+    ({'height': 0.0}, 'height'),
+])
+def test_bad_values_are_refused_naming_the_parameter(values, name):
+    with pytest.raises(ParameterError) as info:
+        from_flat(CameraParams, values)
+    assert str(info.value).startswith(name)
+
+
+def test_gaps_reach_the_course():
+    p = from_flat(CameraParams, {'course.tape_gaps': [0.1, 0.2, 1.0, 1.5]})
+    assert p.course.build().gaps == ((0.1, 0.2), (1.0, 1.5))
+
+
+def test_default_optics_meet_the_design_targets():
+    p = CameraParams()
+    m = CameraModel(p)
+    d = m.describe()
+    assert math.tan(m.tilt) == pytest.approx(p.height / p.look_ahead)
+    tape_px = p.focal_px * 0.02 / math.hypot(p.height, p.look_ahead)
+    assert 10.0 <= tape_px <= 25.0                         # tape 10..25 px on the centre row
+    assert d['centre_row_bearing_half_range_deg'] > 20.0   # curve entry: arm lag + 13 deg chord
+    assert d['top_row_below_horizon_deg'] > 3.0            # whole image on the floor
+    assert m.intrinsics.cx == m.intrinsics.cy == 63.5
+    assert (m.intrinsics.width, m.intrinsics.height) == (128, 128)
