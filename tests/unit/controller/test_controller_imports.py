@@ -1,0 +1,41 @@
+"""The controller core depends on numpy, OpenCV and ssm_common.params only: nothing simulated."""
+from __future__ import annotations
+
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+import ssm_controller.core as core
+
+CORE = Path(core.__file__).resolve().parent
+ALLOWED_TOP = {'numpy', 'cv2', 'ssm_controller', '__future__'}
+ALLOWED_MODULES = {'ssm_common.params'}
+
+
+def _imports(path: Path) -> set[str]:
+    names = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            names |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            names.add(node.module)
+    return names
+
+
+def test_core_imports_only_numpy_opencv_and_the_params_machinery():
+    files = sorted(CORE.glob('*.py'))
+    assert {f.name for f in files} >= {'detect.py', 'law.py', 'params.py', 'errors.py'}
+    for f in files:
+        for name in _imports(f):
+            top = name.split('.')[0]
+            ok = (top in ALLOWED_TOP or name in ALLOWED_MODULES or top in sys.stdlib_module_names)
+            assert ok, f'{f.name} imports {name}'
+
+
+def test_importing_the_law_loads_no_ros_and_no_simulator():
+    code = ('import sys, ssm_controller.core.law, ssm_controller.core.bench; '
+            'bad = [m for m in sys.modules if m.split(".")[0] in '
+            '("rclpy", "ssm_vehicle_sim", "ssm_camera")]; print(bad); sys.exit(1 if bad else 0)')
+    res = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True, timeout=60)
+    assert res.returncode == 0, res.stdout + res.stderr
