@@ -25,7 +25,7 @@ class DetectParams:
                                 'that counts as tape', unit='DN', low=1.0, high=255.0)
     noise_margin: float = param(3.0, 'floor standard deviations added to the floor mean before '
                                 'weighting pixels for the centroid', unit='-', low=0.0, high=10.0)
-    band_half_rows: int = param(16, 'rows above and below the reference row used for the line fit',
+    band_half_rows: int = param(16, 'rows above and below the reference row used for the fit',
                                 unit='px', low=1, high=63)
     fit_order: int = param(2, 'order of the polynomial column(row) fitted through the row centroids '
                            '(1 line, 2 parabola for curved tape)', unit='-', low=1, high=2)
