@@ -1,0 +1,156 @@
+"""Camera-arm servo with rotary encoder, and the rear steering RC servo with dead time.
+
+Both servos are a first-order lag towards the target, a rate limit and an angle limit,
+advanced once per physics substep ``dt`` by the exact exponential step followed by the rate
+clamp::
+
+    a_lag  = target + (a - target) exp(-dt / tau)        (tau = 0: a_lag = target)
+    a_next = a + clamp(a_lag - a, -rate_max dt, +rate_max dt),  then |a_next| <= max_angle
+
+The plant holds the resulting angle constant over the RK4 step of that substep. The
+steering servo sees its targets through a dead time (a FIFO of ``(due time [ns], target)``),
+the arm angle is measured by an incremental encoder (quantised to ``2 pi / counts``).
+"""
+from __future__ import annotations
+
+import math
+from collections import deque
+
+from ssm_vehicle_sim.core.errors import SimError
+from ssm_vehicle_sim.core.params import ArmServoParams, SteerServoParams
+
+
+class LaggedServo:
+    """Position servo: first-order lag, rate limit, angle limit.
+
+    Args:
+        time_constant: lag tau [s] (0: no lag).
+        rate_limit: largest |angular speed| [rad/s].
+        max_angle: largest |angle| [rad]; targets are clamped to it.
+        dt: substep [s].
+        angle: initial angle [rad], also the initial target.
+    """
+
+    def __init__(self, time_constant: float, rate_limit: float, max_angle: float, dt: float,
+                 angle: float = 0.0) -> None:
+        if not (time_constant >= 0.0 and rate_limit > 0.0 and max_angle > 0.0 and dt > 0.0):
+            raise SimError('servo needs time_constant >= 0 [s], rate_limit > 0 [rad/s], '
+                           'max_angle > 0 [rad] and dt > 0 [s]')
+        self.decay = math.exp(-dt / time_constant) if time_constant > 0.0 else 0.0
+        self.max_step = rate_limit * dt
+        self.max_angle = max_angle
+        self.dt = dt
+        self.angle = self._clamp(float(angle))
+        self.target = self.angle
+        self.rate = 0.0
+
+    def _clamp(self, value: float) -> float:
+        m = self.max_angle
+        return m if value > m else -m if value < -m else value
+
+    def set_target(self, target: float) -> None:
+        """New target angle [rad] (clamped to the angle limit)."""
+        self.target = self._clamp(float(target))
+
+    def advance(self) -> float:
+        """Move over one substep; return the new angle [rad]."""
+        old = self.angle
+        lagged = self.target + (old - self.target) * self.decay
+        step = lagged - old
+        ms = self.max_step
+        if step > ms:
+            step = ms
+        elif step < -ms:
+            step = -ms
+        self.angle = self._clamp(old + step)
+        self.rate = (self.angle - old) / self.dt
+        return self.angle
+
+
+class DeadTimeLine:
+    """A value that follows its inputs after a fixed delay of ``delay_ns`` [ns]."""
+
+    def __init__(self, delay_ns: int, initial: float) -> None:
+        if delay_ns < 0:
+            raise SimError(f'dead time must be >= 0 ns, got {delay_ns}')
+        self.delay_ns = int(delay_ns)
+        self.value = float(initial)
+        self._queue: deque[tuple[int, float]] = deque()
+
+    def push(self, t_ns: int, value: float) -> None:
+        """Input ``value`` given at ``t_ns`` [ns]; it comes out at ``t_ns + delay_ns``."""
+        due = t_ns + self.delay_ns
+        if self._queue and due < self._queue[-1][0]:
+            raise SimError(f'dead-time input at {t_ns} ns is older than the previous one')
+        self._queue.append((due, float(value)))
+
+    def value_at(self, t_ns: int) -> float:
+        """Output at ``t_ns`` [ns] (times must not decrease between calls)."""
+        q = self._queue
+        while q and q[0][0] <= t_ns:
+            self.value = q.popleft()[1]
+        return self.value
+
+    def __len__(self) -> int:
+        return len(self._queue)
+
+
+def quantise(value: float, step: float) -> float:
+    """``value`` rounded to the nearest multiple of ``step`` (ties upwards); step 0: unchanged."""
+    if step <= 0.0:
+        return value
+    return math.floor(value / step + 0.5) * step
+
+
+class CameraArm:
+    """Camera arm: position servo through the reduction gear, angle read by an encoder."""
+
+    def __init__(self, params: ArmServoParams, dt: float, angle: float = 0.0) -> None:
+        self.servo = LaggedServo(params.time_constant, params.rate_limit, params.max_angle, dt, angle)
+        self.resolution = 2.0 * math.pi / params.encoder_counts
+
+    def command(self, target: float) -> None:
+        """Arm target [rad], effective from the next substep."""
+        self.servo.set_target(target)
+
+    def advance(self) -> None:
+        """Move over one substep."""
+        self.servo.advance()
+
+    @property
+    def angle(self) -> float:
+        """True arm angle [rad] (CCW positive, 0 straight ahead)."""
+        return self.servo.angle
+
+    @property
+    def measured_angle(self) -> float:
+        """Encoder reading [rad]."""
+        return quantise(self.servo.angle, self.resolution)
+
+
+class RearSteering:
+    """Rear steering RC servo: dead time, then lag, rate and angle limits."""
+
+    def __init__(self, params: SteerServoParams, dt: float, angle: float = 0.0) -> None:
+        self.servo = LaggedServo(params.time_constant, params.rate_limit, params.max_angle, dt, angle)
+        self.line = DeadTimeLine(int(round(params.dead_time * 1e9)), self.servo.target)
+        self.resolution = params.sensor_resolution
+
+    def command(self, t_ns: int, target: float) -> None:
+        """Steering target [rad] given at ``t_ns`` [ns]; reaches the servo after the dead time."""
+        self.line.push(t_ns, target)
+
+    def advance(self, t_ns: int) -> None:
+        """Move over the substep starting at ``t_ns`` [ns]."""
+        self.servo.set_target(self.line.value_at(t_ns))
+        self.servo.advance()
+
+    @property
+    def angle(self) -> float:
+        """True rear steering angle delta_r [rad] (CCW positive: wheels pointing left)."""
+        return self.servo.angle
+
+    @property
+    def measured_angle(self) -> float:
+        """Reported steering angle [rad] (the true one unless ``sensor_resolution`` > 0)."""
+        return quantise(self.servo.angle, self.resolution)
