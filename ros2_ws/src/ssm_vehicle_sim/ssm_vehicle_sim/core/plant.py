@@ -1,0 +1,190 @@
+"""The plant: vehicle body, tyres, friction cases, motor and servos, stepped 1 ms at a time.
+
+``Plant.step(cmd)`` integrates step ``k`` (``[t_k, t_k + 1 ms]``) in ``sim.substeps`` RK4
+substeps of ``sim.physics_step``. In each substep, in this order:
+
+1. the servos move over the substep (steering: the target due after its dead time), and
+   the angles they reach are held constant over the RK4 step;
+2. the friction case is decided from the state at the start of the substep;
+3. one RK4 step of the body with those inputs.
+
+There is no randomness and no dependence on wall time: equal parameters and equal
+commands give bit-identical outputs. ``output()`` reports the state at ``t_k`` with the
+forces evaluated there under the present inputs.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ssm_vehicle_sim.core.actuators import CameraArm, RearSteering
+from ssm_vehicle_sim.core.dynamics import Inputs, State, VehicleDynamics
+from ssm_vehicle_sim.core.errors import CommandError, SimulationDiverged
+from ssm_vehicle_sim.core.friction import FrictionModel
+from ssm_vehicle_sim.core.integrator import rk4_step
+from ssm_vehicle_sim.core.params import STEP_NS, VehicleSimParams
+from ssm_vehicle_sim.core.schedule import Command
+
+__all__ = ['Command', 'Plant', 'PlantOutput', 'yaw_to_quaternion']
+
+
+def yaw_to_quaternion(theta: float) -> tuple[float, float, float, float]:
+    """Quaternion ``(x, y, z, w)`` of a rotation by ``theta`` [rad] about +z."""
+    half = 0.5 * theta
+    return 0.0, 0.0, math.sin(half), math.cos(half)
+
+
+@dataclass(frozen=True)
+class PlantOutput:
+    """Everything the plant reports at one step (course frame, SI units).
+
+    The first block is the contract of ARCHITECTURE.md; the fields after ``drive_enabled``
+    are extras for analysis and tests.
+    """
+
+    t_ns: int                    # t_k [ns]
+    x: float                     # CG x [m]
+    y: float                     # CG y [m]
+    theta: float                 # heading [rad], continuous (not wrapped)
+    vx: float                    # CG velocity x [m/s]
+    vy: float                    # CG velocity y [m/s]
+    omega: float                 # yaw rate [rad/s]
+    v_forward: float             # CG velocity along a1 [m/s]
+    v_left: float                # CG velocity along a2 [m/s]
+    arm_angle: float             # encoder-measured arm angle [rad]
+    arm_rate: float              # arm angular speed [rad/s] (model value: no rate sensor)
+    steer_angle: float           # measured rear steering angle [rad]
+    steer_rate: float            # steering angular speed [rad/s] (model value)
+    front_slip: float            # beta_f [rad]
+    rear_slip: float             # beta_r [rad]
+    front_lateral_force: float   # U_f [N]
+    rear_lateral_force: float    # U_r [N]
+    rear_friction_force: float   # |kinetic friction| of the rear axle [N]
+    drive_force: float           # motor (or brake) force along the rear wheels [N]
+    front_axle_speed: float      # |v_P| [m/s]
+    rear_axle_speed: float       # |v_Q| [m/s]
+    friction_case: int           # 1 grip (also the paper's case 4), 2 drift, 3 slip
+    drive_enabled: int           # 1 motor on, 0 stopped (brake)
+    k: int = 0                   # step index
+    front_x: float = 0.0         # front axle P x [m]
+    front_y: float = 0.0         # front axle P y [m]
+    rear_x: float = 0.0          # rear axle Q x [m]
+    rear_y: float = 0.0          # rear axle Q y [m]
+    arm_angle_true: float = 0.0  # true arm angle [rad]
+    steer_angle_true: float = 0.0  # true rear steering angle [rad]
+    arm_target: float = 0.0      # latest arm target commanded [rad]
+    steer_target: float = 0.0    # latest steering target commanded (before the dead time) [rad]
+    drive_command: float = 0.0   # latest drive command [0..1]
+    drift_armed: int = 1         # 1 when the drift trigger may fire (0 after a slip, see friction)
+
+
+class Plant:
+    """The simulated vehicle (see module docstring).
+
+    Args:
+        params: validated parameters of the node.
+    """
+
+    def __init__(self, params: VehicleSimParams) -> None:
+        self.params = params
+        sim, ini = params.sim, params.initial
+        self.substep_ns = sim.physics_step_ns
+        self.substeps = sim.substeps
+        self.dt = self.substep_ns * 1e-9
+        self.dynamics = VehicleDynamics(params)
+        self.rear_load = params.vehicle.rear_load
+        self.friction = FrictionModel(params.friction, params.vehicle.rear_load)
+        self.arm = CameraArm(params.arm_servo, self.dt, ini.arm_angle)
+        self.steering = RearSteering(params.steer_servo, self.dt, ini.steer_angle)
+        self.drive = ini.drive
+        self.arm_target = self.arm.servo.target
+        self.steer_target = self.steering.servo.target
+        c, s = math.cos(ini.theta), math.sin(ini.theta)
+        self.state: State = (ini.x, ini.y, ini.theta, ini.speed * c - ini.lateral_speed * s,
+                             ini.speed * s + ini.lateral_speed * c, ini.yaw_rate)
+        self.max_speed = sim.max_speed
+        self._k = 0
+        self._output: PlantOutput | None = None
+
+    @property
+    def k(self) -> int:
+        """Index of the current step: the state is at ``t_k``."""
+        return self._k
+
+    @property
+    def t_ns(self) -> int:
+        """Simulated time of the current state, ``k x 1 ms`` [ns]."""
+        return self._k * STEP_NS
+
+    def step(self, cmd: Command | None) -> None:
+        """Integrate step ``k`` with the targets of ``cmd`` (None keeps the previous ones).
+
+        Raises:
+            CommandError: ``cmd`` is not a Command.
+            SimulationDiverged: the state became non-finite or faster than ``sim.max_speed``.
+        """
+        t0 = self.t_ns
+        if cmd is not None:
+            if not isinstance(cmd, Command):
+                raise CommandError(f'Plant.step expects a Command or None, got {type(cmd).__name__}')
+            self.arm.command(cmd.arm_target)
+            self.steering.command(t0, cmd.steer_target)
+            self.arm_target, self.steer_target, self.drive = cmd.arm_target, cmd.steer_target, cmd.drive
+        dyn, friction, arm, steering = self.dynamics, self.friction, self.arm, self.steering
+        derivative, rear_slip, grip_force = dyn.derivative, dyn.rear_slip, dyn.rear_grip_force
+        drive, dt, state = self.drive, self.dt, self.state
+        for i in range(self.substeps):
+            t = t0 + i * self.substep_ns
+            steering.advance(t)
+            arm.advance()
+            delta = steering.angle
+            cd, sd = math.cos(delta), math.sin(delta)
+            beta_r = rear_slip(state, cd, sd)
+            friction.update(t, grip_force(beta_r, friction.grip_mu_f), beta_r)
+            mu_s, mu_f, mu_k = friction.coefficients
+            inp = Inputs(cd, sd, drive, mu_s, mu_f, mu_k * self.rear_load)
+            state = rk4_step(lambda y: derivative(y, inp), state, dt)
+        self.state = state
+        self._k += 1
+        self._output = None
+        self._check(state)
+
+    def _check(self, state: State) -> None:
+        x, y, th, vx, vy, w = state
+        if not all(map(math.isfinite, state)):
+            raise SimulationDiverged(f'state became non-finite at t = {self.t_ns / 1e9:.3f} s: {state}')
+        speed = math.hypot(vx, vy)
+        if speed > self.max_speed:
+            raise SimulationDiverged(f'CG speed {speed:.2f} m/s exceeds sim.max_speed = '
+                                     f'{self.max_speed} m/s at t = {self.t_ns / 1e9:.3f} s')
+
+    def inputs(self) -> Inputs:
+        """The inputs the body feels now (true steering angle, drive, current friction case)."""
+        delta = self.steering.angle
+        mu_s, mu_f, mu_k = self.friction.coefficients
+        return Inputs(math.cos(delta), math.sin(delta), self.drive, mu_s, mu_f, mu_k * self.rear_load)
+
+    def output(self) -> PlantOutput:
+        """The state at ``t_k`` and the forces there (cached until the next step)."""
+        if self._output is not None:
+            return self._output
+        x, y, th, vx, vy, w = self.state
+        e = self.dynamics.evaluate(self.state, self.inputs())
+        c, s = math.cos(th), math.sin(th)
+        lf, lr = self.dynamics.l_f, self.dynamics.l_r
+        arm, steer = self.arm, self.steering
+        self._output = PlantOutput(
+            t_ns=self.t_ns, x=x, y=y, theta=th, vx=vx, vy=vy, omega=w,
+            v_forward=vx * c + vy * s, v_left=-vx * s + vy * c,
+            arm_angle=arm.measured_angle, arm_rate=arm.servo.rate,
+            steer_angle=steer.measured_angle, steer_rate=steer.servo.rate,
+            front_slip=e.front_slip, rear_slip=e.rear_slip,
+            front_lateral_force=e.front_lateral, rear_lateral_force=e.rear_lateral,
+            rear_friction_force=e.rear_friction, drive_force=e.drive_force,
+            front_axle_speed=e.front_axle_speed, rear_axle_speed=e.rear_axle_speed,
+            friction_case=self.friction.case, drive_enabled=1 if self.drive > 0.0 else 0,
+            k=self._k, front_x=x + lf * c, front_y=y + lf * s, rear_x=x - lr * c, rear_y=y - lr * s,
+            arm_angle_true=arm.angle, steer_angle_true=steer.angle,
+            arm_target=self.arm_target, steer_target=self.steer_target, drive_command=self.drive,
+            drift_armed=1 if self.friction.armed else 0)
+        return self._output
