@@ -31,3 +31,8 @@ controller:
       min_stripe_px: 2        # fewest bright pixels of a stripe row [px]
       max_stripe_px: 48       # most bright pixels of a stripe row [px]
       min_quality: 0.3        # fraction of band rows with a stripe needed for a detection
+    inputs:
+      reliability: 'reliable'         # best_effort for most real camera drivers
+      durability: 'transient_local'   # volatile for drivers that publish volatile
+      sync: 'exact'                   # exact (lockstep sim) or latest (real robot)
+      executor: 'events'              # events or single_threaded

@@ -38,6 +38,23 @@ class DetectParams:
 
 
 @dataclass(frozen=True)
+class InputParams:
+    """How the node subscribes to its inputs (match them to the camera driver on a robot)."""
+
+    reliability: str = param('reliable', 'QoS reliability of the image, joint_states and camera_info '
+                             'subscriptions (best_effort for most real camera drivers)',
+                             choices=('reliable', 'best_effort'))
+    durability: str = param('transient_local', 'QoS durability of the input subscriptions '
+                            '(transient_local lets the node join after the camera started; use '
+                            'volatile for drivers that publish volatile)',
+                            choices=('transient_local', 'volatile'))
+    sync: str = param('exact', 'exact: pair each frame with the joint state of the same stamp '
+                      '(lockstep simulation); latest: use the newest joint state (real robot)',
+                      choices=('exact', 'latest'))
+    executor: str = param('events', 'rclpy executor of the node', choices=('events', 'single_threaded'))
+
+
+@dataclass(frozen=True)
 class ControllerParams:
     """Gains, limits, tape-lost handling, camera mounting and fallback intrinsics."""
 
@@ -78,6 +95,7 @@ class ControllerParams:
     image_height: int = param(128, 'expected image height until CameraInfo arrives', unit='px',
                               low=8, high=4096)
     detect: DetectParams = field(default_factory=DetectParams)
+    inputs: InputParams = field(default_factory=InputParams)
 
     def __post_init__(self) -> None:
         self.check()

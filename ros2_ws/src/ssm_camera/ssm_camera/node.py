@@ -1,0 +1,125 @@
+"""Node ``camera``: one 128 x 128 mono8 frame per plant state (1 kHz of sim time).
+
+Pairs ``/ssm/vehicle/odom`` (CG pose) with ``/ssm/vehicle/joint_states`` (encoder-measured
+arm angle) by their identical stamps, renders the frame with ``ssm_camera.core`` and
+publishes it stamped with the exposure time (the state's stamp) on
+``/ssm/camera/image_raw``; ``/ssm/camera/camera_info`` (transient local) carries the
+intrinsics. States that are non-finite, off the 1 ms grid or older than the last frame are
+refused, counted and logged at most once per second; the node keeps running.
+"""
+from __future__ import annotations
+
+import math
+import sys
+
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+from sensor_msgs.msg import CameraInfo, Image, JointState
+
+from ssm_camera.core.camera import CameraModel
+from ssm_camera.core.params import CameraParams
+from ssm_camera.core.render import Renderer
+from ssm_common import qos, spin, stamps
+from ssm_common.pairing import StampPairer
+from ssm_common.ros_params import declare_params
+
+
+def yaw_of(msg: Odometry) -> float:
+    """Heading [rad] of a planar pose quaternion (rotation about +z only)."""
+    q = msg.pose.pose.orientation
+    return 2.0 * math.atan2(q.z, q.w)
+
+
+def camera_info(model: CameraModel, frame_id: str) -> CameraInfo:
+    """CameraInfo with the model's intrinsics (plumb_bob, no distortion)."""
+    k = model.intrinsics
+    info = CameraInfo()
+    info.header.frame_id = frame_id
+    info.width, info.height = k.width, k.height
+    info.distortion_model = 'plumb_bob'
+    info.d = [0.0] * 5
+    info.k = k.k_row_major()
+    info.r = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
+    info.p = k.p_row_major()
+    return info
+
+
+class CameraNode(Node):
+    """ROS wrapper of ``ssm_camera.core.render.Renderer``."""
+
+    def __init__(self, context, stop: spin.StopFlag) -> None:
+        super().__init__('camera', context=context)
+        self.stop = stop
+        self.params: CameraParams = declare_params(self, CameraParams)
+        self.model = CameraModel(self.params)
+        self.renderer = Renderer(self.params.course.build(), self.model)
+        self.rejected = 0
+        self.frames = 0
+        self._pairs: StampPairer[Odometry, JointState] = StampPairer()
+        self._arm_index: int | None = None
+
+        stream = qos.stream()
+        self.pub_image = self.create_publisher(Image, '/ssm/camera/image_raw', stream)
+        self.pub_info = self.create_publisher(CameraInfo, '/ssm/camera/camera_info', qos.latched())
+        self.create_subscription(Odometry, '/ssm/vehicle/odom', self._on_odom, stream)
+        self.create_subscription(JointState, '/ssm/vehicle/joint_states', self._on_joints, stream)
+
+        self._image = Image()
+        self._image.header.frame_id = self.params.frame_id
+        self._image.height, self._image.width = self.renderer.shape
+        self._image.encoding = 'mono8'
+        self._image.step = self._image.width
+        self._info = camera_info(self.model, self.params.frame_id)
+        self.pub_info.publish(self._info)  # latched: stamp 0 means "valid from the start"
+
+    def _reject(self, why: str) -> None:
+        self.rejected += 1
+        self.get_logger().warning(f'refused input ({self.rejected} so far): {why}',
+                                  throttle_duration_sec=1.0)
+
+    def _on_odom(self, msg: Odometry) -> None:
+        self._offer(stamps.from_msg(msg.header.stamp), msg, True)
+
+    def _on_joints(self, msg: JointState) -> None:
+        self._offer(stamps.from_msg(msg.header.stamp), msg, False)
+
+    def _offer(self, t_ns: int, msg, is_odom: bool) -> None:
+        last = self._pairs.last_paired
+        if last is not None and t_ns <= last:
+            self._reject(f'state stamp {t_ns} ns is not newer than the last frame at {last} ns '
+                         '(clock went backwards?)')
+            return
+        pair = self._pairs.add_a(t_ns, msg) if is_odom else self._pairs.add_b(t_ns, msg)
+        if pair is not None:
+            self._render(*pair)
+
+    def _arm_angle(self, joints: JointState) -> float | None:
+        i = self._arm_index
+        if i is None or i >= len(joints.name) or joints.name[i] != 'camera_arm':
+            try:
+                i = self._arm_index = list(joints.name).index('camera_arm')
+            except ValueError:
+                return None
+        return joints.position[i] if i < len(joints.position) else None
+
+    def _render(self, t_ns: int, odom: Odometry, joints: JointState) -> None:
+        arm = self._arm_angle(joints)
+        p = odom.pose.pose.position
+        theta = yaw_of(odom)
+        if arm is None:
+            self._reject('joint_states has no camera_arm position')
+            return
+        if not all(map(math.isfinite, (p.x, p.y, theta, arm))):
+            self._reject(f'non-finite pose or arm angle at {t_ns} ns')
+            return
+        frame = self.renderer.render(p.x, p.y, theta, arm, stamp_ns=t_ns)
+        img = self._image
+        stamps.to_msg(t_ns, img.header.stamp)
+        img.data = frame.tobytes()
+        self.pub_image.publish(img)
+        self.frames += 1
+
+
+def main(args=None) -> None:
+    """Console script ``camera``."""
+    sys.exit(spin.run(CameraNode, name='camera', args=args))

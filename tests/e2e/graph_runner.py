@@ -1,0 +1,61 @@
+"""Helpers for end-to-end tests: run ``./scripts/run``'s launcher as a subprocess.
+
+The subprocess inherits this test process's isolated DDS domain (tests/conftest.py), so
+parallel test runs and a user's own graph on the machine never see each other.
+"""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+LAUNCHER = [sys.executable, '-m', 'ssm_tools.launcher']
+
+
+def run_launcher(args: list[str], timeout: float = 300.0) -> subprocess.CompletedProcess:
+    """Run the launcher to completion; returns the completed process (text output)."""
+    return subprocess.run(LAUNCHER + ['--quiet'] + args, capture_output=True, text=True,
+                          timeout=timeout, env=dict(os.environ), stdin=subprocess.DEVNULL)
+
+
+def start_launcher(args: list[str]) -> subprocess.Popen:
+    """Start the launcher in the background (stdout/stderr captured)."""
+    return subprocess.Popen(LAUNCHER + ['--quiet'] + args, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env=dict(os.environ),
+                            stdin=subprocess.DEVNULL)
+
+
+def wait_for_file_growth(path: Path, min_bytes: int, timeout: float = 120.0) -> None:
+    """Block until ``path`` exists with at least ``min_bytes`` (the run is producing data)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if path.exists() and path.stat().st_size >= min_bytes:
+            return
+        time.sleep(0.2)
+    raise TimeoutError(f'{path} did not reach {min_bytes} bytes in {timeout} s')
+
+
+def node_pid(out: Path, executable: str) -> int:
+    """PID of the node process ``executable`` started for the run in ``out``."""
+    marker = str(out / 'launch_overrides.yaml')
+    for entry in Path('/proc').iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            argv = (entry / 'cmdline').read_bytes().split(b'\0')
+        except OSError:
+            continue
+        text = [a.decode(errors='replace') for a in argv]
+        if marker in text and any(a.endswith('/' + executable) for a in text[:2]):
+            return int(entry.name)
+    raise LookupError(f'no process {executable} for {out}')
+
+
+def stop(proc: subprocess.Popen, sig: int = signal.SIGINT, timeout: float = 30.0) -> tuple[int, str, str]:
+    """Send ``sig`` and wait; returns (exit code, stdout, stderr)."""
+    proc.send_signal(sig)
+    out, err = proc.communicate(timeout=timeout)
+    return proc.returncode, out, err

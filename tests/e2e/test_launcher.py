@@ -1,0 +1,100 @@
+"""End to end: ./scripts/run's launcher starts the whole graph, records and analyses."""
+from __future__ import annotations
+
+import json
+import os
+import signal
+import time
+
+import pytest
+
+from graph_runner import node_pid, run_launcher, start_launcher, stop, wait_for_file_growth
+from ssm_tools.bag import open_bag
+
+pytestmark = pytest.mark.e2e
+
+ONE_KHZ = ('/clock', '/ssm/vehicle/odom', '/ssm/vehicle/joint_states', '/ssm/vehicle/tyre_state',
+           '/ssm/camera/image_raw', '/ssm/controller/command')
+
+
+def test_short_lockstep_run_is_complete_with_exact_counts(tmp_path):
+    out = tmp_path / 'run'
+    res = run_launcher(['--scenario', 'low_speed', '--duration', '2.0', '--seed', '4', '--out', str(out)])
+    assert res.returncode == 0, res.stderr[-3000:]
+    for path in ('bag/metadata.yaml', 'metrics.json', 'run.json', 'launch_overrides.yaml',
+                 'logs/vehicle_sim.log'):
+        assert (out / path).is_file(), path
+    assert list((out / 'figures').glob('*.png')), 'no figures written'
+    counts = open_bag(out / 'bag').counts()
+    for topic in ONE_KHZ:
+        assert counts[topic] == 2000, (topic, counts[topic])
+    assert counts['/ssm/mocap/markers'] in (480, 481)  # floor(1999 * 0.24) + 1 = 480
+    assert counts['/ssm/controller/log'] == 200
+    assert counts['/ssm/camera/camera_info'] == 1
+    metrics = json.loads((out / 'metrics.json').read_text())
+    assert metrics, 'empty metrics'
+
+
+@pytest.mark.parametrize('args,needle', [
+    (['--scenario', 'no_such_scenario'], 'unknown scenario'),
+    (['--param', 'controller.kp'], 'expected NODE.NAME=VALUE'),
+    (['--param', 'nosuchnode.kp=1'], 'unknown node'),
+    (['--param', 'vehicle_sim.sim.physics_step=-1'], 'allowed range'),
+    (['--param', 'vehicle_sim.sim.physics_step=.nan'], 'not a finite number'),
+    (['--param', 'controller.no_such_parameter=1'], 'unknown parameter'),
+])
+def test_bad_input_exits_2_with_one_line_and_starts_nothing(tmp_path, args, needle):
+    out = tmp_path / 'bad'
+    res = run_launcher(args + ['--out', str(out), '--duration', '1'], timeout=60)
+    assert res.returncode == 2, (res.returncode, res.stderr)
+    lines = [line for line in res.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1 and needle in lines[0], res.stderr
+    assert not (out / 'bag').exists() and not (out / 'logs').exists()
+
+
+def test_killing_one_node_stops_the_rest_and_names_it(tmp_path):
+    out = tmp_path / 'kill'
+    proc = start_launcher(['--scenario', 'low_speed', '--duration', '120', '--out', str(out)])
+    try:
+        wait_for_file_growth(out / 'logs' / 'camera.log', 1)
+        wait_for_file_growth(next_bag_file(out), 2_000_000)
+        pid = node_pid(out, 'camera')
+        os.kill(pid, signal.SIGKILL)
+        _, stdout, stderr = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 1, stderr
+    assert 'node camera ended' in stderr
+    assert open_bag(out / 'bag').counts()['/ssm/vehicle/odom'] > 0  # the bag was closed cleanly
+
+
+def test_sigint_closes_a_complete_bag(tmp_path):
+    out = tmp_path / 'sigint'
+    proc = start_launcher(['--scenario', 'high_speed', '--duration', '120', '--out', str(out)])
+    try:
+        wait_for_file_growth(next_bag_file(out), 3_000_000)
+        code, _, stderr = stop(proc, signal.SIGINT)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert code == 130, stderr
+    bag = open_bag(out / 'bag')
+    counts = bag.counts()
+    n = counts['/ssm/vehicle/odom']
+    assert n > 100
+    # lockstep: every state got its frame and its command before the stop (within the pipeline)
+    assert abs(counts['/ssm/camera/image_raw'] - n) <= 2
+    assert abs(counts['/ssm/controller/command'] - n) <= 2
+
+
+def next_bag_file(out):
+    """Path of the run's .mcap (the recorder names it after the bag folder)."""
+    bag = out / 'bag'
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline:
+        files = list(bag.glob('*.mcap')) if bag.exists() else []
+        if files:
+            return files[0]
+        time.sleep(0.2)
+    raise TimeoutError(f'no .mcap appeared in {bag}')
