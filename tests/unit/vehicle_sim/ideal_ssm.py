@@ -10,8 +10,9 @@ wheel SSM law, eq. 1 with the sign of the conclusion). Commands pass through a
 Used by the unit tests and, as a script, to produce the calibration figures of
 docs/PHYSICS.md::
 
-    ./scripts/test --co -q >/dev/null; source scripts/lib/bootstrap.sh
-    python -m tests.unit.vehicle_sim.ideal_ssm high_speed low_speed
+    source scripts/lib/bootstrap.sh
+    python -m tests.unit.vehicle_sim.ideal_ssm high_speed low_speed static_friction --duration 8
+    python -m tests.unit.vehicle_sim.ideal_ssm high_speed --sweep 1.0,1.3,1.6,1.8,1.9,2.0,2.1,2.2
 """
 from __future__ import annotations
 
@@ -163,15 +164,28 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument('--duration', type=float, default=6.0, help='simulated seconds per run')
     ap.add_argument('-p', '--param', action='append', default=[], metavar='NAME=VALUE',
                     help='override a parameter, e.g. friction.drift_trigger_mu=1.1')
+    ap.add_argument('--sweep', metavar='V1,V2,...',
+                    help='instead of the scenarios\' speeds: for each speed V [m/s] start at V '
+                         'with the duty whose top speed is V (capped at 1)')
     args = ap.parse_args(argv)
+    import yaml
     overrides: dict[str, Any] = {}
     for item in args.param:
         name, _, value = item.partition('=')
-        import yaml
         overrides[name] = yaml.safe_load(value)
+    runs: list[tuple[str, dict[str, Any]]] = []
     for name in args.scenarios:
-        trace, _ = run(scenario_params(name, overrides), args.duration)
-        print(f'== {name} ({args.duration:g} s)')
+        if not args.sweep:
+            runs.append((name, overrides))
+            continue
+        top = scenario_params(name).top_speed(1.0)
+        for v in (float(x) for x in args.sweep.split(',')):
+            runs.append((name, {**overrides, 'initial.speed': v, 'motor.drive_duty': min(1.0, v / top)}))
+    for name, changes in runs:
+        trace, _ = run(scenario_params(name, changes), args.duration)
+        label = ', '.join(f'{k}={v:g}' if isinstance(v, float) else f'{k}={v}'
+                          for k, v in changes.items())
+        print(f'== {name} ({args.duration:g} s) {label}')
         for key, value in summary(trace).items():
             print(f'  {key:24s} {value:.4f}' if isinstance(value, float) else f'  {key:24s} {value}')
         for t, s, seg in drift_entries(trace):

@@ -102,6 +102,15 @@ class VehicleDynamics:
     # --- forces and accelerations -----------------------------------------------------
     def evaluate(self, state: State, inp: Inputs) -> Evaluation:
         """Accelerations and forces at ``state`` under ``inp``."""
+        return Evaluation._make(self._evaluate(state, inp))
+
+    def derivative(self, state: State, inp: Inputs) -> State:
+        """d(state)/dt at ``state`` under ``inp``."""
+        e = self._evaluate(state, inp)
+        return (state[3], state[4], state[5], e[0], e[1], e[2])
+
+    def _evaluate(self, state: State, inp: Inputs) -> tuple[float, ...]:
+        """The fields of :class:`Evaluation` as a plain tuple (cheaper in the RK4 loop)."""
         _, _, th, vx, vy, w = state
         c, s = math.cos(th), math.sin(th)
         cd, sd = inp.steer_cos, inp.steer_sin
@@ -141,11 +150,6 @@ class VehicleDynamics:
 
         m = self.mass
         torque = lf * (c * ffy - s * ffx) - lr * (c * fry - s * frx)
-        return Evaluation((ffx + frx) / m, (ffy + fry) / m, torque / self.inertia,
-                          beta_f, beta_r, u_f, u_r, f_drive, friction,
-                          math.sqrt(px * px + py * py), math.sqrt(q_speed2), q_long)
-
-    def derivative(self, state: State, inp: Inputs) -> State:
-        """d(state)/dt at ``state`` under ``inp``."""
-        e = self.evaluate(state, inp)
-        return (state[3], state[4], state[5], e[0], e[1], e[2])
+        return ((ffx + frx) / m, (ffy + fry) / m, torque / self.inertia,
+                beta_f, beta_r, u_f, u_r, f_drive, friction,
+                math.sqrt(px * px + py * py), math.sqrt(q_speed2), q_long)
