@@ -32,8 +32,20 @@ def test_signal_closes_bag(tmp_path, sig, ros_domain):
         if proc.poll() is None:
             proc.kill()
             proc.wait()
-    assert proc.returncode in (0, -sig, 128 + sig), stderr
+    assert proc.returncode == 0, stderr
     assert (out / 'metadata.yaml').exists() and (out / 'recording_report.json').exists()
     assert '/ssm/vehicle/odom' in stdout  # the per-topic summary
     b = bag.open_bag(out)
     assert set(b.topics()) >= {'/clock', '/ssm/camera/camera_info', '/ssm/mocap/markers'}
+
+
+def test_existing_output_is_refused(tmp_path, ros_domain):
+    out = tmp_path / 'bag'
+    out.mkdir()
+    (out / 'old.mcap').write_bytes(b'x')
+    env = dict(os.environ, ROS_DOMAIN_ID=str(ros_domain))
+    res = subprocess.run([sys.executable, '-m', 'ssm_tools.recorder_node', '--ros-args',
+                          '-p', f'output_dir:={out}'], env=env, capture_output=True, text=True,
+                         timeout=60)
+    assert res.returncode == 1 and 'refusing to overwrite' in res.stderr
+    assert (out / 'old.mcap').read_bytes() == b'x'

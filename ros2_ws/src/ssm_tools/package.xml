@@ -18,6 +18,10 @@
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <!-- mcap and rosbags (PyPI, pinned in requirements.txt) have no rosdep keys -->
 
   <test_depend>python3-pytest</test_depend>
 

@@ -18,4 +18,5 @@ recorder:
     max_chunk_bytes: 1048576
     max_chunk_age: 0.5
     compression: none
+    executor: events
     custom_data: ''

@@ -43,6 +43,8 @@ class RecorderParams:
                                  low=0.01, high=10.0)
     compression: str = param('none', 'chunk compression inside the MCAP file',
                              choices=('none', 'zstd'))
+    executor: str = param('events', 'rclpy executor that runs the subscriptions (events is '
+                          'the faster)', choices=('events', 'single_threaded'))
     custom_data: str = param('', 'comma-separated key=value pairs for metadata.yaml '
                              'custom_data (e.g. l_f=0.075,l_r=0.15 for the analysis)')
 

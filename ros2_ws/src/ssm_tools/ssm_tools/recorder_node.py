@@ -4,22 +4,20 @@ Thin node: declares ``RecorderParams``, subscribes with ``raw=True`` (serialized
 deserialisation) to each topic, hands the bytes to ``RecorderCore`` and publishes lockstep
 progress (rosgraph_msgs/Clock, reliable) on ``progress_topic``. QoS: 1 kHz streams reliable
 volatile keep-last ``STREAM_DEPTH``; latched topics reliable transient local depth 1.
-SIGINT / SIGTERM (rclpy's signal handlers shut the context down) close the bag cleanly.
+Runs under ``ssm_common.spin.run``: SIGINT / SIGTERM stop the spin loop, then ``close()``
+writes the MCAP summary, metadata.yaml and recording_report.json.
 """
 from __future__ import annotations
 
 import importlib
 import sys
 
-import rclpy
 from rclpy.context import Context
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
-from ssm_common import qos, stamps
-from ssm_common.params import ParameterError
-from ssm_common.ros_params import declare_params, exit_on_parameter_error
+from ssm_common import qos, spin, stamps
+from ssm_common.ros_params import declare_params
 from ssm_tools.errors import BagError
 from ssm_tools.recorder import RecorderCore, RecorderParams
 
@@ -68,29 +66,18 @@ class RecorderNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
-    """Console script ``recorder``."""
-    rclpy.init(args=args)
-    node = None
-    try:
+    """Console script ``recorder``: exit 0 on a signal (bag closed), 1 if the bag cannot be
+    created, 2 for bad parameters (``ssm_common.spin`` conventions)."""
+
+    def make(context, stop) -> RecorderNode:
         try:
-            node = RecorderNode()
-        except ParameterError as exc:
-            exit_on_parameter_error('recorder', exc)
+            return RecorderNode(context=context)
         except BagError as exc:
-            print(f'[recorder] cannot record: {exc}', file=sys.stderr)
-            raise SystemExit(2) from None
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.close()
-            node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
+            raise spin.NodeFailure(f'cannot record: {exc}') from exc
+
+    sys.exit(spin.run(make, name='recorder', args=args,
+                      executor=lambda node: node.params.executor))
 
 
 if __name__ == '__main__':
-    main(sys.argv)
+    main()
