@@ -39,7 +39,8 @@ Lost markers (position NaN)
 
 Random numbers come from ``numpy.random.default_rng(seed)``, split with ``spawn`` into
 independent streams for the measuring error and the occlusion: the same seed and the same
-states give identical samples, however the states are batched.
+states give identical samples, and the error and occlusion of sample ``n`` depend only on
+the seed and ``n`` (not on the spacing of the states).
 """
 from __future__ import annotations
 
