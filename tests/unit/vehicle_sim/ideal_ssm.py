@@ -79,12 +79,13 @@ class Trace:
     columns: dict[str, Any] = field(default_factory=dict)
 
     NAMES = ('t', 'front_s', 'front_offset', 'rear_offset', 'arm', 'steer', 'rear_slip', 'front_slip',
-             'case', 'front_speed', 'rear_speed')
+             'case', 'front_speed', 'rear_speed', 'rear_demand')
 
     def __post_init__(self) -> None:
         self.columns = {n: [] for n in self.NAMES}
 
-    def add(self, out: PlantOutput) -> None:
+    def add(self, out: PlantOutput, rear_demand: float = math.nan) -> None:
+        """Record one step; ``rear_demand`` is |U_r(case 1)| / W_r, the drift trigger's ratio."""
         c, course = self.columns, self.course
         c['t'].append(out.t_ns * 1e-9)
         c['front_s'].append(course.progress(out.front_x, out.front_y))
@@ -97,6 +98,7 @@ class Trace:
         c['case'].append(out.friction_case)
         c['front_speed'].append(out.front_axle_speed)
         c['rear_speed'].append(out.rear_axle_speed)
+        c['rear_demand'].append(rear_demand)
 
     def finish(self) -> 'Trace':
         self.columns = {n: np.asarray(v) for n, v in self.columns.items()}
@@ -118,7 +120,8 @@ def run(params: VehicleSimParams, duration: float) -> tuple[Trace, Plant]:
     trace = Trace(course)
     for k in range(int(round(duration * 1000))):
         out = plant.output()
-        trace.add(out)
+        grip = plant.dynamics.rear_grip_force(out.rear_slip, plant.friction.grip_mu_f)
+        trace.add(out, abs(grip) / params.vehicle.rear_load)
         schedule.add(k, ideal_command(course, out, arm_length))
         plant.step(schedule.command_for_step(k))
     return trace.finish(), plant
@@ -150,6 +153,8 @@ def summary(trace: Trace, settle: float = 0.5) -> dict[str, float]:
         'rear_mid_curve_offset_m': float(np.mean(trace.rear_offset[mid])) if mid.any() else math.nan,
         'arm_mid_curve_deg': math.degrees(float(np.mean(trace.arm[mid]))) if mid.any() else math.nan,
         'steer_mid_curve_deg': math.degrees(float(np.mean(trace.steer[mid]))) if mid.any() else math.nan,
+        'peak_rear_demand': float(np.max(trace.rear_demand)),
+        'mid_curve_rear_demand': float(np.mean(trace.rear_demand[mid])) if mid.any() else math.nan,
         'min_speed': float(np.min(trace.front_speed)),
         'max_speed': float(np.max(trace.front_speed)),
         'drift_count': len(drift_entries(trace)),
