@@ -87,10 +87,16 @@ _ssm_build() {
   echo "$want" > "$stamp"
 }
 
+# One set-up at a time per checkout: parallel calls (two shells, a test and a run) wait
+# here instead of rebuilding the same workspace under each other's feet.
+exec 9>"$SSM_ROOT/.ssm-setup.lock"
+flock 9
 _ssm_venv
 export PATH="$SSM_VENV/bin:$PATH"
 export VIRTUAL_ENV="$SSM_VENV"
 _ssm_build
+flock -u 9
+exec 9>&-
 # colcon's setup scripts reference unset variables; source them without -u.
 set +u
 # shellcheck disable=SC1091

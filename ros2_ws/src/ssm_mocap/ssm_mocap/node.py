@@ -33,6 +33,8 @@ ODOM_TOPIC = '/ssm/vehicle/odom'
 MARKERS_TOPIC = '/ssm/mocap/markers'
 PROGRESS_TOPIC = '/ssm/mocap/progress'
 FRAME_ID = 'mocap'
+#: Wall-clock period of the progress flush when states stop arriving [s].
+PROGRESS_FLUSH_S = 0.02
 #: Accepted states between two progress messages.
 PROGRESS_EVERY = 10
 
@@ -76,6 +78,10 @@ class MocapNode(Node):
         self._markers_pub = self.create_publisher(PoseArray, MARKERS_TOPIC, qos.stream())
         self._progress_pub = self.create_publisher(Clock, PROGRESS_TOPIC, qos.stream(depth=10))
         self._sub = self.create_subscription(Odometry, ODOM_TOPIC, self._on_odom, qos.stream())
+        self._last_accepted_ns = -1
+        self._reported_ns = -1
+        # progress also on a wall-clock timer, so the plant sees the last steps of a run
+        self.create_timer(PROGRESS_FLUSH_S, self._flush_progress)
         self.get_logger().info(
             f'ProReflex emulation at {self.params.sample_rate} Hz, markers front '
             f'+{self.params.front_offset} m / rear -{self.params.rear_offset} m, error sigma '
@@ -100,8 +106,15 @@ class MocapNode(Node):
         for sample in samples:
             self._publish(sample)
         self._accepted += 1
+        self._last_accepted_ns = t_ns
         if self._accepted % PROGRESS_EVERY == 0:
-            stamps.to_msg(t_ns, self._progress.clock)
+            self._flush_progress()
+
+    def _flush_progress(self) -> None:
+        """Publish the newest fully processed state stamp, if it moved since the last report."""
+        if self._last_accepted_ns > self._reported_ns:
+            self._reported_ns = self._last_accepted_ns
+            stamps.to_msg(self._reported_ns, self._progress.clock)
             self._progress_pub.publish(self._progress)
 
     def _publish(self, sample: MarkerSample) -> None:

@@ -91,7 +91,7 @@ class VehicleSimNode(Node):
             self.create_subscription(Clock, topic, self._follower_callback(topic), qos.stream(100))
         self.start_gate = StartGate(p.ros.wait_for_nodes)
 
-        self._clock = Clock()
+        self._clock_msg = Clock()
         self._odom = Odometry()
         self._odom.header.frame_id = 'course'
         self._odom.child_frame_id = 'base_link'
@@ -162,7 +162,7 @@ class VehicleSimNode(Node):
         while not self.finished:
             k = self.plant.k
             if self.total_steps and k >= self.total_steps - 1:
-                if self.schedule.has(self.total_steps - 1):
+                if self.schedule.has(self.total_steps - 1) and self.followers.reached(self.plant.t_ns):
                     self._finish()
                 return
             if not self.schedule.ready(k) or not self.followers.allows(self.plant.t_ns):
@@ -178,7 +178,9 @@ class VehicleSimNode(Node):
         while not self.finished and self.plant.k < due and budget:
             k = self.plant.k
             if self.total_steps and k >= self.total_steps - 1:
-                self._finish()
+                self._rt_timer.cancel()
+                self._drain_deadline = time.monotonic() + self.params.sim.lockstep_timeout
+                self._drain_timer = self.create_timer(0.02, self._drain_tick)
                 return
             if not self.schedule.ready(k):
                 self.rt_late_steps += 1
@@ -189,6 +191,15 @@ class VehicleSimNode(Node):
                 self.rt_steps_over_2ms += 1
             self._publish(self.plant.output())
             budget -= 1
+
+    def _drain_tick(self) -> None:
+        """Realtime end: wait (bounded) until the followers have everything, then finish."""
+        if self.followers.reached(self.plant.t_ns) or time.monotonic() > self._drain_deadline:
+            if not self.followers.reached(self.plant.t_ns):
+                self.get_logger().warning('ending before every follower confirmed the last step: '
+                                          + self.followers.describe_lag(self.plant.t_ns, drain=True))
+            self._drain_timer.cancel()
+            self._finish()
 
     def _finish(self) -> None:
         self.finished = True
@@ -207,7 +218,12 @@ class VehicleSimNode(Node):
         if waited < self.params.sim.lockstep_timeout:
             return
         k = self.plant.k
-        if not self.schedule.ready(k):
+        end = self.total_steps and k >= self.total_steps - 1
+        if end and not self.schedule.has(self.total_steps - 1):
+            what = f'no command for the last frame {k} on {COMMAND_TOPIC}'
+        elif end:
+            what = self.followers.describe_lag(self.plant.t_ns, drain=True)
+        elif not self.schedule.ready(k):
             what = (f'no command for frame {k - self.params.sim.control_latency_steps} on '
                     f'{COMMAND_TOPIC} (is the controller running and receiving /ssm/camera/image_raw?)')
         else:
@@ -218,8 +234,8 @@ class VehicleSimNode(Node):
     # --- outputs ----------------------------------------------------------------------
     def _publish(self, out: PlantOutput) -> None:
         t = out.t_ns
-        stamps.to_msg(t, self._clock.clock)
-        self.pub_clock.publish(self._clock)
+        stamps.to_msg(t, self._clock_msg.clock)
+        self.pub_clock.publish(self._clock_msg)
 
         o = self._odom
         stamps.to_msg(t, o.header.stamp)

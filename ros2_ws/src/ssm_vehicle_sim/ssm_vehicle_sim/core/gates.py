@@ -45,9 +45,13 @@ class FollowerGate:
         floor = t_ns - self.window_ns
         return all(p >= floor for p in self.progress.values())
 
-    def describe_lag(self, t_ns: int) -> str:
+    def reached(self, t_ns: int) -> bool:
+        """Has every follower consumed everything up to ``t_ns`` [ns] (end-of-run drain)?"""
+        return all(p >= t_ns for p in self.progress.values())
+
+    def describe_lag(self, t_ns: int, drain: bool = False) -> str:
         """Human-readable account of which followers hold the plant back."""
-        floor = t_ns - self.window_ns
+        floor = t_ns if drain else t_ns - self.window_ns
         late = [f'{topic} at {p / 1e9:.3f} s' for topic, p in self.progress.items() if p < floor]
         if not late:
             return 'no follower is behind'
