@@ -23,9 +23,10 @@ def _png_ok(path):
 
 
 def test_analyze_writes_figures_and_metrics(two_bags, capsys):
-    out = two_bags / 'fast' / 'analysis'
+    out = two_bags / 'fast'  # default: the run folder holding the bag
     assert cli.main([str(two_bags / 'fast' / 'bag')]) == 0
-    assert _png_ok(out / 'fig4_ground_truth.png') and _png_ok(out / 'fig89_mocap.png')
+    assert _png_ok(out / 'figures' / 'fig4_ground_truth.png')
+    assert _png_ok(out / 'figures' / 'fig89_mocap.png')
     m = json.loads((out / 'metrics.json').read_text())
     assert m['overall']['laps_completed'] == 1 and m['overall']['drift_count'] == 1
     assert m['run'] == 'fast'

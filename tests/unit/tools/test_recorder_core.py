@@ -60,10 +60,15 @@ def test_core_counts_gaps_progress_and_log_times(tmp_path):
             progress.append(r)
         if k not in (40, 41, 42):
             odom.header.stamp.sec, odom.header.stamp.nanosec = divmod(t, 10**9)
-            core.on_message('/ssm/vehicle/odom', serialize_message(odom))
+            r = core.on_message('/ssm/vehicle/odom', serialize_message(odom))
+            if r is not None:
+                progress.append(r)
         if k == 55:
             core.on_message('/ssm/controller/state', serialize_message(String(data='lost')))
-    assert progress == [k * 1_000_000 for k in range(0, 100, 10)]
+    # progress = newest step every 1 kHz stream has delivered; the odom hole at 40..42
+    # holds it back until odom 43 arrives
+    assert progress == [k * 1_000_000 for k in (0, 10, 20, 30, 43, 50, 60, 70, 80, 90)]
+    assert core.flush_progress() == 99_000_000 and core.flush_progress() is None
     assert core.counts['/ssm/vehicle/odom'] == 97
     summary = core.close()
     assert '3 missing in 1 gaps' in summary and 'expected 100' in summary

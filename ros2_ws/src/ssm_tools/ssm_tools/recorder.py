@@ -101,6 +101,10 @@ class RecorderCore:
                                                  for n, s in self.specs.items()}
         self.gaps = {n: GapCounter(s) for n, s in self.specs.items()}
         self.last_clock_ns: int | None = None
+        #: newest stamp [ns] of each recorded 1 kHz stream (None until it first appears)
+        self._streams: dict[str, int | None] = {
+            n: None for n, s in self.specs.items()
+            if s.grid == 'period' and s.period_ns == NS_PER_MS and not s.latched}
         self.progress_ns: int | None = None  # newest progress handed out
         self._next_progress_k = 0
         self.errors: dict[str, int] = {}
@@ -123,17 +127,45 @@ class RecorderCore:
         except Exception:  # undecodable stamp: count it, never crash the recording
             self.errors[topic] = self.errors.get(topic, 0) + 1
             t = self.last_clock_ns or 0
-        if spec.stamp == 'clock' and topic == '/clock':
-            if self.last_clock_ns is None or t > self.last_clock_ns:
-                self.last_clock_ns = t
-                k = t // NS_PER_MS
-                if k >= self._next_progress_k:
-                    period = self.params.progress_period_steps
-                    self._next_progress_k = (k // period + 1) * period
-                    self.progress_ns = progress = t
+        if topic == '/clock' and (self.last_clock_ns is None or t > self.last_clock_ns):
+            self.last_clock_ns = t
         self.writer.write(self._records[topic], t, data)
         self.gaps[topic].feed(t)
+        if topic in self._streams:
+            newest = self._streams[topic]
+            if newest is None or t > newest:
+                self._streams[topic] = t
+                consumed = self.consumed_ns()
+                if consumed is not None and consumed // NS_PER_MS >= self._next_progress_k:
+                    period = self.params.progress_period_steps
+                    self._next_progress_k = (consumed // NS_PER_MS // period + 1) * period
+                    self.progress_ns = progress = consumed
         return progress
+
+    def consumed_ns(self) -> int | None:
+        """Sim time [ns] up to which every 1 kHz stream seen so far has been recorded.
+
+        The minimum over the recorded 1 kHz streams (those that have delivered a message;
+        /clock must have) of their newest stamp: in lockstep the command of frame k is the
+        last of a step to arrive, so progress t means "everything of steps <= t is in the
+        bag", and the plant's end-of-run drain leaves exact counts.
+        """
+        seen = [t for t in self._streams.values() if t is not None]
+        if not seen or ('/clock' in self._streams and self._streams['/clock'] is None):
+            return None
+        return min(seen)
+
+    def flush_progress(self) -> int | None:
+        """Progress [ns] to publish now because it advanced since the last one, else None.
+
+        Called on a wall-clock timer, so that the last steps of a run (after the last multiple
+        of ``progress_period_steps``) are reported too.
+        """
+        consumed = self.consumed_ns()
+        if consumed is None or (self.progress_ns is not None and consumed <= self.progress_ns):
+            return None
+        self.progress_ns = consumed
+        return consumed
 
     def tick(self) -> None:
         """Call periodically (wall time): closes an old chunk while no message arrives."""

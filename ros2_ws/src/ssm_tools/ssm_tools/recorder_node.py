@@ -2,7 +2,8 @@
 
 Thin node: declares ``RecorderParams``, subscribes with ``raw=True`` (serialized CDR, no
 deserialisation) to each topic, hands the bytes to ``RecorderCore`` and publishes lockstep
-progress (rosgraph_msgs/Clock, reliable) on ``progress_topic``. QoS: 1 kHz streams reliable
+progress (rosgraph_msgs/Clock, reliable) on ``progress_topic``: every
+``progress_period_steps`` steps, and on a 0.1 s wall timer when it advanced in between. QoS: 1 kHz streams reliable
 volatile keep-last ``STREAM_DEPTH``; latched topics reliable transient local depth 1.
 Runs under ``ssm_common.spin.run``: SIGINT / SIGTERM stop the spin loop, then ``close()``
 writes the MCAP summary, metadata.yaml and recording_report.json.
@@ -44,9 +45,20 @@ class RecorderNode(Node):
             profile = qos.latched() if spec.latched else qos.stream()
             self.create_subscription(message_class(spec.msgtype), spec.name,
                                      self._callback(spec.name), profile, raw=True)
-        self.create_timer(FLUSH_TIMER_S, self.core.tick)
+        self.create_timer(FLUSH_TIMER_S, self._tick)
         self.get_logger().info(f'recording {len(self.core.specs)} topics into '
                                f'{self.core.bag_dir}')
+
+    def _publish_progress(self, t_ns: int) -> None:
+        stamps.to_msg(t_ns, self._progress_msg.clock)
+        self._progress_pub.publish(self._progress_msg)
+
+    def _tick(self) -> None:
+        """Wall-clock timer: flush an old chunk; report progress the step cadence missed."""
+        self.core.tick()
+        t = self.core.flush_progress()
+        if t is not None:
+            self._publish_progress(t)
 
     def _callback(self, topic: str):
         on_message = self.core.on_message
@@ -54,8 +66,7 @@ class RecorderNode(Node):
         def cb(data: bytes) -> None:
             t = on_message(topic, data)
             if t is not None:
-                stamps.to_msg(t, self._progress_msg.clock)
-                self._progress_pub.publish(self._progress_msg)
+                self._publish_progress(t)
         return cb
 
     def close(self) -> str:

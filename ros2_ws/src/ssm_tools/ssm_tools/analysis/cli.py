@@ -1,8 +1,9 @@
 """``scripts/analyze BAG [--out DIR]``: figures and metrics.json of one run.
 
-Writes ``DIR/fig4_ground_truth.png`` (needs odom / joint_states / tyre_state),
-``DIR/fig89_mocap.png`` (needs mocap markers or the controller log) and ``DIR/metrics.json``;
-prints a short summary. ``DIR`` defaults to ``analysis/`` beside the bag directory.
+Writes ``DIR/figures/fig4_ground_truth.png`` (needs odom / joint_states / tyre_state),
+``DIR/figures/fig89_mocap.png`` (needs mocap markers or the controller log) and
+``DIR/metrics.json``; prints a short summary. ``DIR`` defaults to the run folder that holds
+the bag directory (``OUT`` for ``OUT/bag``), the layout of ./scripts/run.
 Exit code 2 with one line naming the repair command for a damaged bag.
 """
 from __future__ import annotations
@@ -45,13 +46,14 @@ def _mm(v: float | None) -> str:
 def analyze(bag: Path, out: Path) -> dict:
     """Load the run, write its figures and metrics.json into ``out``; return the metrics."""
     run = load_run(bag)
-    out.mkdir(parents=True, exist_ok=True)
+    figdir = out / 'figures'
+    figdir.mkdir(parents=True, exist_ok=True)
     m = metrics.compute(run)
     files = []
     if run.odom is not None or run.tyre is not None or run.joints is not None:
-        files.append(figures.save_fig4(run, out / 'fig4_ground_truth.png').name)
+        files.append('figures/' + figures.save_fig4(run, figdir / 'fig4_ground_truth.png').name)
     if run.markers is not None or run.log is not None:
-        files.append(figures.save_mocap(run, out / 'fig89_mocap.png').name)
+        files.append('figures/' + figures.save_mocap(run, figdir / 'fig89_mocap.png').name)
     m['figures'] = files
     (out / 'metrics.json').write_text(json.dumps(m, indent=1, allow_nan=False,
                                                  default=_json_default))
@@ -71,7 +73,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('bag', type=Path, help='bag directory (OUT/bag)')
     ap.add_argument('--out', type=Path, default=None, help='output directory')
     args = ap.parse_args(argv)
-    out = args.out or args.bag.resolve().parent / 'analysis'
+    out = args.out or args.bag.resolve().parent
     try:
         m = analyze(args.bag, out)
     except BagError as exc:
