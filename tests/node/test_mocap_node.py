@@ -88,8 +88,9 @@ def test_markers_and_progress_from_odometry(ros_context, tmp_path):
                 broken.twist.twist.angular.z = math.nan
                 pub.publish(broken)                                      # NaN yaw rate
         n_samples = samples_up_to((N_STATES - 1) * 1_000_000)
-        spin_until(executor, lambda: len(markers) == n_samples and len(progress) == N_STATES // 10
-                   and node.rejected == 3, f'{n_samples} marker samples and 10 progress messages')
+        last_ns = (N_STATES - 1) * 1_000_000
+        spin_until(executor, lambda: len(markers) == n_samples and node.rejected == 3
+                   and bool(progress) and stamps.from_msg(progress[-1].clock) == last_ns, f'{n_samples} marker samples and progress up to the last state')
         node.close()
     finally:
         executor.shutdown()
@@ -111,7 +112,10 @@ def test_markers_and_progress_from_odometry(ros_context, tmp_path):
         assert m.header.frame_id == 'mocap' and len(m.poses) == 2
         for p in m.poses:
             assert (p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w) == (0, 0, 0, 1)
-    assert [stamps.from_msg(c.clock) for c in progress] == [k * 1_000_000 for k in range(9, N_STATES, 10)]
+    reported = [stamps.from_msg(c.clock) for c in progress]
+    assert reported == sorted(set(reported)), 'progress must only move forward'
+    # every 10th accepted state is reported; the timer flush may add others in between
+    assert set(k * 1_000_000 for k in range(9, N_STATES, 10)) <= set(reported)
     lines = export.read_text().splitlines()
     assert len(lines) == HEADER_LINES + n_samples
     assert lines[0].split('\t')[1].strip() == str(n_samples)

@@ -21,13 +21,8 @@ from ssm_camera.core.params import CameraParams
 from ssm_camera.core.render import Renderer
 from ssm_common import qos, spin, stamps
 from ssm_common.pairing import StampPairer
+from ssm_common.planar import yaw_from_quaternion
 from ssm_common.ros_params import declare_params
-
-
-def yaw_of(msg: Odometry) -> float:
-    """Heading [rad] of a planar pose quaternion (rotation about +z only)."""
-    q = msg.pose.pose.orientation
-    return 2.0 * math.atan2(q.z, q.w)
 
 
 def camera_info(model: CameraModel, frame_id: str) -> CameraInfo:
@@ -105,7 +100,8 @@ class CameraNode(Node):
     def _render(self, t_ns: int, odom: Odometry, joints: JointState) -> None:
         arm = self._arm_angle(joints)
         p = odom.pose.pose.position
-        theta = yaw_of(odom)
+        q = odom.pose.pose.orientation
+        theta = yaw_from_quaternion(q.x, q.y, q.z, q.w)
         if arm is None:
             self._reject('joint_states has no camera_arm position')
             return

@@ -13,7 +13,6 @@ messages and calls the core.
 """
 from __future__ import annotations
 
-import math
 import sys
 from typing import Any
 
@@ -24,6 +23,7 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
 from ssm_common import qos, spin, stamps
+from ssm_common.planar import body_to_course, yaw_from_quaternion
 from ssm_common.ros_params import declare_params
 from ssm_mocap.core import (ExportError, MarkerSample, MocapEmulator, MocapParams,
                             NonFiniteStateError, StampOrderError, TsvExporter)
@@ -37,11 +37,6 @@ FRAME_ID = 'mocap'
 PROGRESS_FLUSH_S = 0.02
 #: Accepted states between two progress messages.
 PROGRESS_EVERY = 10
-
-
-def yaw_of(q: Any) -> float:
-    """Heading [rad] of a ``geometry_msgs/Quaternion`` (rotation about z, in (-pi, pi])."""
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
 
 class MocapNode(Node):
@@ -91,12 +86,11 @@ class MocapNode(Node):
     def _on_odom(self, msg: Odometry) -> None:
         t_ns = stamps.from_msg(msg.header.stamp)
         pose, twist = msg.pose.pose, msg.twist.twist
-        theta = yaw_of(pose.orientation)
-        c, s = math.cos(theta), math.sin(theta)
-        v_fwd, v_left = twist.linear.x, twist.linear.y
+        q = pose.orientation
+        theta = yaw_from_quaternion(q.x, q.y, q.z, q.w)
+        vx, vy = body_to_course(theta, twist.linear.x, twist.linear.y)
         try:
-            samples = self.emulator.feed(t_ns, pose.position.x, pose.position.y, theta,
-                                         c * v_fwd - s * v_left, s * v_fwd + c * v_left,
+            samples = self.emulator.feed(t_ns, pose.position.x, pose.position.y, theta, vx, vy,
                                          twist.angular.z)
         except (NonFiniteStateError, StampOrderError) as exc:
             self.rejected += 1
