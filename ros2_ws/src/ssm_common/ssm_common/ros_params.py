@@ -63,9 +63,10 @@ def descriptor(p: FlatParam) -> ParameterDescriptor:
 def _override(node: Node, p: FlatParam) -> Any:
     """The value given on the command line / params file, or the default."""
     overrides = getattr(node, '_parameter_overrides', {})  # rclpy keeps them here
-    if p.name in overrides:
-        return overrides[p.name].value
-    return p.default
+    given = overrides.get(p.name)
+    if given is None or given.type_ == Parameter.Type.NOT_SET:
+        return p.default  # absent, or an empty YAML list (which has no type in ROS)
+    return given.value
 
 
 def declare_params(node: Node, cls: type) -> Any:
@@ -76,6 +77,11 @@ def declare_params(node: Node, cls: type) -> Any:
             names the parameter and the allowed values.
     """
     values: dict[str, Any] = {}
+    known = {p.name for p in iter_params(cls)}
+    unknown = sorted(set(getattr(node, '_parameter_overrides', {})) - known - {'use_sim_time'})
+    if unknown:
+        # not an error: a '/**' section of a scenario legitimately carries other nodes' names
+        node.get_logger().warning(f'ignoring parameters this node does not have: {", ".join(unknown)}')
     for p in iter_params(cls):
         raw = _override(node, p)
         if p.type is float and isinstance(raw, int) and not isinstance(raw, bool):
