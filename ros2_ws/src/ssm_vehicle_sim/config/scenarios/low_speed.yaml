@@ -6,6 +6,8 @@ vehicle_sim:
       y: -0.5
       theta: 0.0
       speed: 1.0
+    sim:
+      laps: 2             # end of the run (./scripts/run --duration/--laps override)
     motor:
       drive_duty: 0.45
     friction:

@@ -6,6 +6,8 @@ vehicle_sim:
       y: -0.5
       theta: 0.0
       speed: 2.0
+    sim:
+      laps: 3             # end of the run (./scripts/run --duration/--laps override)
     motor:
       drive_duty: 1.0
     friction:
