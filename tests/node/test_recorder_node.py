@@ -60,14 +60,17 @@ def test_recorder_records_clock_and_odom(ros_context, tmp_path):
             ex.spin_once(timeout_sec=0)
         assert _spin_until(ex, lambda: rec.core.counts['/clock'] == N
                            and rec.core.counts['/ssm/vehicle/odom'] == N
-                           and len(progress) == N // 10, 20.0), (rec.core.counts, len(progress))
+                           and progress and progress[-1] == (N - 1) * 1_000_000, 20.0), \
+            (rec.core.counts, progress[-3:])
     finally:
         summary = rec.close()
         ex.shutdown()
         rec.destroy_node()
         src.destroy_node()
 
-    assert progress == [k * 1_000_000 for k in range(0, N, 10)]
+    # every 10 steps, plus wall-timer flushes in between (the last one reports step N-1)
+    assert progress == sorted(set(progress))
+    assert set(progress) >= {k * 1_000_000 for k in range(0, N, 10)}
     assert '/ssm/mocap/markers' in summary and 'no gaps' in summary
     report = json.loads((out / 'recording_report.json').read_text())
     assert report['topics']['/ssm/vehicle/odom']['count'] == N

@@ -18,5 +18,6 @@ recorder:
     max_chunk_bytes: 1048576
     max_chunk_age: 0.5
     compression: none
+    drain_timeout: 2.0
     executor: events
     custom_data: ''

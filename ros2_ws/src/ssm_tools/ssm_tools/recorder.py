@@ -43,6 +43,9 @@ class RecorderParams:
                                  low=0.01, high=10.0)
     compression: str = param('none', 'chunk compression inside the MCAP file',
                              choices=('none', 'zstd'))
+    drain_timeout: float = param(2.0, 'on SIGINT/SIGTERM keep taking already-delivered messages '
+                                 'until the topics are idle for 0.3 s, at most this long',
+                                 unit='s', low=0.0, high=30.0)
     executor: str = param('events', 'rclpy executor that runs the subscriptions (events is '
                           'the faster)', choices=('events', 'single_threaded'))
     custom_data: str = param('', 'comma-separated key=value pairs for metadata.yaml '

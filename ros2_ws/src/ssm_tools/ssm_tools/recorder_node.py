@@ -12,8 +12,10 @@ from __future__ import annotations
 
 import importlib
 import sys
+import time
 
 from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
@@ -23,6 +25,7 @@ from ssm_tools.errors import BagError
 from ssm_tools.recorder import RecorderCore, RecorderParams
 
 FLUSH_TIMER_S = 0.1
+DRAIN_IDLE_S = 0.3  # a stop request ends the drain after this long without a message [s]
 
 
 def message_class(msgtype: str) -> type:
@@ -69,8 +72,35 @@ class RecorderNode(Node):
                 self._publish_progress(t)
         return cb
 
+    def drain(self) -> int:
+        """Take the messages DDS has already delivered (the producers are stopping too).
+
+        Spins a private executor until no message arrived for ``DRAIN_IDLE_S`` or
+        ``drain_timeout`` passed; returns the number of messages drained.
+        """
+        if self.params.drain_timeout <= 0 or not self.context.ok() or self.core.report:
+            return 0
+        before = total = sum(self.core.counts.values())
+        ex = SingleThreadedExecutor(context=self.context)
+        ex.add_node(self)
+        start = idle = time.monotonic()
+        try:
+            while time.monotonic() - start < self.params.drain_timeout and \
+                    time.monotonic() - idle < DRAIN_IDLE_S:
+                ex.spin_once(timeout_sec=0.02)
+                now_total = sum(self.core.counts.values())
+                if now_total != total:
+                    total, idle = now_total, time.monotonic()
+        finally:
+            ex.remove_node(self)
+            ex.shutdown(timeout_sec=1.0)
+        return total - before
+
     def close(self) -> str:
-        """Close the bag; return (and log) the per-topic summary."""
+        """Drain, close the bag; return (and print) the per-topic summary."""
+        drained = self.drain()
+        if drained:
+            self.get_logger().info(f'drained {drained} messages after the stop request')
         text = self.core.close()
         print(text, flush=True)
         return text
