@@ -42,8 +42,8 @@ def camera_info(model: CameraModel, frame_id: str) -> CameraInfo:
 class CameraNode(Node):
     """ROS wrapper of ``ssm_camera.core.render.Renderer``."""
 
-    def __init__(self, context, stop: spin.StopFlag) -> None:
-        super().__init__('camera', context=context)
+    def __init__(self, context, stop: spin.StopFlag, **node_kwargs) -> None:
+        super().__init__('camera', context=context, **node_kwargs)
         self.stop = stop
         self.params: CameraParams = declare_params(self, CameraParams)
         self.model = CameraModel(self.params)

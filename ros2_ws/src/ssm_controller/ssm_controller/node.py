@@ -70,8 +70,8 @@ def input_qos(p: InputParams) -> QoSProfile:
 class ControllerNode(Node):
     """ROS wrapper of ``ssm_controller.core.law.SsmController``."""
 
-    def __init__(self, context, stop: spin.StopFlag) -> None:
-        super().__init__('controller', context=context)
+    def __init__(self, context, stop: spin.StopFlag, **node_kwargs) -> None:
+        super().__init__('controller', context=context, **node_kwargs)
         self.stop = stop
         self.params: ControllerParams = declare_params(self, ControllerParams)
         p = self.params

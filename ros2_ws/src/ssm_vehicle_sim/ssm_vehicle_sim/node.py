@@ -68,8 +68,8 @@ def command_from_msg(msg: JointState) -> tuple[int, Command]:
 class VehicleSimNode(Node):
     """ROS wrapper of ``ssm_vehicle_sim.core.plant.Plant``."""
 
-    def __init__(self, context, stop: spin.StopFlag) -> None:
-        super().__init__('vehicle_sim', context=context)
+    def __init__(self, context, stop: spin.StopFlag, **node_kwargs) -> None:
+        super().__init__('vehicle_sim', context=context, **node_kwargs)
         self.stop = stop
         self.params: VehicleSimParams = declare_params(self, VehicleSimParams)
         p = self.params
