@@ -22,7 +22,7 @@ from ssm_camera.core.render import Renderer
 from ssm_common import qos, spin, stamps
 from ssm_common.pairing import StampPairer
 from ssm_common.planar import yaw_from_quaternion
-from ssm_common.ros_params import declare_params
+from ssm_common.ros_params import declare_params, watch_params
 
 
 def camera_info(model: CameraModel, frame_id: str) -> CameraInfo:
@@ -66,6 +66,13 @@ class CameraNode(Node):
         self._image.step = self._image.width
         self._info = camera_info(self.model, self.params.frame_id)
         self.pub_info.publish(self._info)  # latched: stamp 0 means "valid from the start"
+        watch_params(self, lambda: self.params, self._apply_params)
+
+    def _apply_params(self, new: CameraParams) -> None:
+        """Run-time change (the course's tape gaps): the next frame uses the new course."""
+        self.renderer = Renderer(new.course.build(), self.model)
+        self.params = new
+        self.get_logger().info(f'tape gaps now {list(new.course.tape_gaps)} m')
 
     def _reject(self, why: str) -> None:
         self.rejected += 1

@@ -116,6 +116,8 @@ def watch_params(node: Node, current: Callable[[], Any], apply: Callable[[Any], 
                 if prm.name not in specs:
                     continue
                 value = prm.value
+                if hasattr(value, 'tolist'):  # rclpy hands arrays over as array.array
+                    value = value.tolist()
                 if specs[prm.name].type is float and isinstance(value, int) and not isinstance(value, bool):
                     value = float(value)
                 changes[prm.name] = check_value(specs[prm.name], value)

@@ -25,7 +25,8 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
 from ssm_common import named_values, qos, spin, stamps
-from ssm_common.ros_params import declare_params
+from ssm_common.params import ParameterError
+from ssm_common.ros_params import declare_params, watch_params
 from ssm_vehicle_sim.core.errors import CommandError
 from ssm_vehicle_sim.core.params import VehicleSimParams
 from ssm_vehicle_sim.core.plant import Command, Plant, PlantOutput, yaw_to_quaternion
@@ -90,6 +91,7 @@ class VehicleSimNode(Node):
         for topic in p.ros.followers:
             self.create_subscription(Clock, topic, self._follower_callback(topic), qos.stream(100))
         self.start_gate = StartGate(p.ros.wait_for_nodes)
+        watch_params(self, lambda: self.params, self._refuse_change)
 
         self._clock_msg = Clock()
         self._odom = Odometry()
@@ -117,6 +119,10 @@ class VehicleSimNode(Node):
             f'{p.sim.clock_mode} mode, latency {p.sim.control_latency_steps} step(s), '
             f'{"until stopped" if not self.total_steps else f"{self.total_steps} steps"}; '
             f'waiting for nodes {list(p.ros.wait_for_nodes)}')
+
+    def _refuse_change(self, _new: VehicleSimParams) -> None:
+        raise ParameterError('the plant\'s parameters are fixed for a run (course.tape_gaps is '
+                             'dynamic on the camera, which draws the tape)')
 
     # --- start-up ---------------------------------------------------------------------
     def _try_start(self) -> None:
@@ -211,6 +217,12 @@ class VehicleSimNode(Node):
                      f'{self.rt_worst_lag_ns / 1e6:.2f} ms')
         self.stop.finish()
 
+    def close(self) -> None:
+        """Called by ``spin.run`` after the spin loop: say where a stop left the run."""
+        if not self.finished:
+            self.get_logger().info(f'stopped at t = {self.plant.t_ns / 1e9:.3f} s after '
+                                   f'{self.plant.k + 1} steps (run not complete)')
+
     def _check_stall(self) -> None:
         if not (self.started and self.lockstep) or self.finished:
             return
@@ -278,5 +290,5 @@ class VehicleSimNode(Node):
 
 def main(args=None) -> None:
     """Console script ``vehicle_sim``."""
-    sys.exit(spin.run(VehicleSimNode, name='vehicle_sim', args=args,
+    sys.exit(spin.run(VehicleSimNode, name='vehicle_sim', args=args, signal_exit=True,
                       executor=lambda node: node.params.ros.executor))

@@ -212,7 +212,9 @@ class CourseParams:
     start_y: float = param(-0.5, 'y of the start point A', unit='m')
     tape_width: float = param(0.02, 'width of the white tape', unit='m', low=1e-4)
     tape_gaps: tuple[float, ...] = param((), 'covered stretches of tape as progress pairs '
-                                         '[s0_start, s0_end, s1_start, s1_end, ...]', unit='m')
+                                         '[s0_start, s0_end, s1_start, s1_end, ...]; the camera '
+                                         'accepts changes while it runs (cover / uncover the tape)',
+                                         unit='m', dynamic=True)
 
     def gap_pairs(self) -> tuple[tuple[float, float], ...]:
         """``tape_gaps`` as ``((start, end), ...)`` [m]."""
