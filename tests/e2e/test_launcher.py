@@ -56,7 +56,6 @@ def test_killing_one_node_stops_the_rest_and_names_it(tmp_path):
     out = tmp_path / 'kill'
     proc = start_launcher(['--scenario', 'low_speed', '--duration', '120', '--out', str(out)])
     try:
-        wait_for_file_growth(out / 'logs' / 'camera.log', 1)
         wait_for_file_growth(next_bag_file(out), 2_000_000)
         pid = node_pid(out, 'camera')
         os.kill(pid, signal.SIGKILL)

@@ -64,8 +64,11 @@ def _override(node: Node, p: FlatParam) -> Any:
     """The value given on the command line / params file, or the default."""
     overrides = getattr(node, '_parameter_overrides', {})  # rclpy keeps them here
     given = overrides.get(p.name)
-    if given is None or given.type_ == Parameter.Type.NOT_SET:
-        return p.default  # absent, or an empty YAML list (which has no type in ROS)
+    if given is None:
+        return p.default
+    if given.type_ == Parameter.Type.NOT_SET:
+        # ROS gives an empty YAML list ([]) no type: for a list parameter it means "empty"
+        return () if isinstance(p.type, tuple) else p.default
     return given.value
 
 
