@@ -6,7 +6,9 @@ can hang. ``spin_once(timeout_sec=...)`` in a Python loop with our own signal fl
 for both executors at negligible idle cost (0.03 s CPU in 2 s), so every node runs that way.
 
 Exit codes (documented in the README): 0 finished or stopped by a signal, 1 runtime
-failure (the node says why), 2 bad parameters.
+failure (the node says why), 2 bad parameters. A node whose end is meaningful (the plant:
+0 means "the run is complete") passes ``signal_exit=True`` and exits 128 + signal number
+(130 SIGINT, 143 SIGTERM) when a signal stopped it, so its supervisor can tell the two apart.
 """
 from __future__ import annotations
 
@@ -64,12 +66,14 @@ def make_executor(kind: str, context) -> Executor:
 
 
 def run(make_node: Callable[[object, StopFlag], Node], *, name: str,
-        args: Sequence[str] | None = None, executor: str | Callable[[Node], str] = 'events') -> int:
+        args: Sequence[str] | None = None, executor: str | Callable[[Node], str] = 'events',
+        signal_exit: bool = False) -> int:
     """Initialise rclpy, build the node with ``make_node(context, stop)``, spin until stopped.
 
     ``executor`` is a kind or a function of the built node returning the kind (so that it
     can be a node parameter). Returns the process exit code; ``main()`` functions do
-    ``sys.exit(run(...))``.
+    ``sys.exit(run(...))``. With ``signal_exit`` a stop by SIGINT / SIGTERM returns
+    128 + the signal number instead of 0 (see the module docstring).
     """
     context = rclpy.Context()
     rclpy.init(args=list(sys.argv if args is None else args), context=context,
@@ -97,6 +101,8 @@ def run(make_node: Callable[[object, StopFlag], Node], *, name: str,
         if stop.failure is not None:
             print(f'[{name}] error: {stop.failure}', file=sys.stderr, flush=True)
             code = EXIT_FAILURE
+        elif signal_exit and stop.signal is not None:
+            code = 128 + stop.signal
         closer = getattr(node, 'close', None)
         if callable(closer):
             closer()

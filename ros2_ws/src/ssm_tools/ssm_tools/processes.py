@@ -8,8 +8,11 @@ timeouts, and finally removes Fast DDS shared-memory segments left by killed pro
 from __future__ import annotations
 
 import os
+import re
+import shutil
 import signal
 import subprocess
+import sys
 import time
 from collections import deque
 from dataclasses import dataclass, field
@@ -90,6 +93,10 @@ def node_argv(spec: NodeSpec, param_files: Sequence[Path]) -> list[str]:
     return argv
 
 
+#: exit codes of a node we stopped with a signal: clean (0), or by the signal (plant: 128 + n)
+_STOPPED_CODES = (0, -signal.SIGINT, -signal.SIGTERM, 128 + signal.SIGINT, 128 + signal.SIGTERM)
+
+
 class Graph:
     """The set of node processes of one run."""
 
@@ -112,7 +119,7 @@ class Graph:
                 continue
             if n.name == PLANT and code == 0:
                 continue  # the plant ends by itself when the run is complete
-            if not n.stopped_by_us or code not in (0, -signal.SIGINT, 130):
+            if not n.stopped_by_us or code not in _STOPPED_CODES:
                 return n
         return None
 
@@ -137,10 +144,26 @@ class Graph:
         return codes
 
 
-def clean_shared_memory() -> None:
-    """Remove Fast DDS shared-memory segments whose owners are gone (``fastdds shm clean``)."""
+def fastdds_tool() -> str | None:
+    """The ``fastdds`` command line tool: beside this Python (the venv's wheels), else on PATH."""
+    beside = Path(sys.executable).parent / 'fastdds'
+    if beside.exists():
+        return str(beside)
+    return shutil.which('fastdds')
+
+
+def clean_shared_memory() -> int | None:
+    """Remove Fast DDS shared-memory segments whose owners are gone (``fastdds shm clean``).
+
+    Returns the number of zombie segments removed, or None when the tool is missing or failed.
+    """
+    tool = fastdds_tool()
+    if tool is None:
+        return None
     try:
-        subprocess.run(['fastdds', 'shm', 'clean'], stdout=subprocess.DEVNULL,
-                       stderr=subprocess.DEVNULL, timeout=20, check=False)
+        res = subprocess.run([tool, 'shm', 'clean'], capture_output=True, text=True,
+                             stdin=subprocess.DEVNULL, timeout=20, check=False)
     except (OSError, subprocess.TimeoutExpired):
-        pass
+        return None
+    m = re.search(r'(\d+) zombie segments cleaned', res.stdout)
+    return int(m.group(1)) if m else None

@@ -44,6 +44,7 @@ class RecorderNode(Node):
         self._progress_pub = self.create_publisher(Clock, self.params.progress_topic,
                                                    qos.stream())
         self._progress_msg = Clock()
+        self._draining = False
         for spec in self.core.specs.values():
             profile = qos.latched() if spec.latched else qos.stream()
             self.create_subscription(message_class(spec.msgtype), spec.name,
@@ -53,6 +54,8 @@ class RecorderNode(Node):
                                f'{self.core.bag_dir}')
 
     def _publish_progress(self, t_ns: int) -> None:
+        if self._draining:
+            return  # stopping: no more progress, so a lockstep plant stops producing
         stamps.to_msg(t_ns, self._progress_msg.clock)
         self._progress_pub.publish(self._progress_msg)
 
@@ -76,10 +79,13 @@ class RecorderNode(Node):
         """Take the messages DDS has already delivered (the producers are stopping too).
 
         Spins a private executor until no message arrived for ``DRAIN_IDLE_S`` or
-        ``drain_timeout`` passed; returns the number of messages drained.
+        ``drain_timeout`` passed; returns the number of messages drained. No progress is
+        published any more, so when the recorder alone is stopped a lockstep plant runs on
+        for at most its follower window and the drain ends well before ``drain_timeout``.
         """
         if self.params.drain_timeout <= 0 or not self.context.ok() or self.core.report:
             return 0
+        self._draining = True
         before = total = sum(self.core.counts.values())
         ex = SingleThreadedExecutor(context=self.context)
         ex.add_node(self)

@@ -1,0 +1,107 @@
+"""End to end, issue 7 "Signals": SIGINT / SIGTERM to the launcher or to any one node at full
+rate ends the run within 5 s, with a complete readable bag and an exit code saying how.
+
+Launcher: 130 (SIGINT) / 143 (SIGTERM). A node stopped by someone else: the launcher stops
+the rest and exits 1 naming that node (the plant says 130/143 itself, every other node 0).
+"""
+from __future__ import annotations
+
+import json
+import os
+import signal
+import time
+
+import pytest
+
+from graph_runner import node_pid, start_launcher, wait_for_file_growth
+from ssm_tools.bag import open_bag
+
+pytestmark = pytest.mark.e2e
+
+STOP_LIMIT_S = 5.0
+ONE_KHZ = ('/clock', '/ssm/vehicle/odom', '/ssm/vehicle/joint_states', '/ssm/vehicle/tyre_state',
+           '/ssm/camera/image_raw', '/ssm/controller/command')
+
+
+def _bag_file(out):
+    bag = out / 'bag'
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline:
+        files = list(bag.glob('*.mcap')) if bag.exists() else []
+        if files:
+            return files[0]
+        time.sleep(0.1)
+    raise TimeoutError(f'no .mcap appeared in {bag}')
+
+
+def _start_full_rate(out):
+    """A long lockstep run, returned once the bag is growing (the graph is at full rate)."""
+    proc = start_launcher(['--scenario', 'high_speed', '--duration', '120', '--out', str(out)])
+    try:
+        wait_for_file_growth(_bag_file(out), 2_000_000)
+    except BaseException:
+        proc.kill()
+        proc.communicate()
+        raise
+    return proc
+
+
+def _wait(proc, t_signal):
+    try:
+        stdout, stderr = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    return proc.returncode, time.monotonic() - t_signal, stdout, stderr
+
+
+def _assert_complete_bag(out):
+    """The bag opens, every 1 kHz stream is gap-free and within the pipeline of /clock."""
+    b = open_bag(out / 'bag')  # raises a BagError if it was not closed cleanly
+    counts = b.counts()
+    n = counts['/clock']
+    assert n > 100, counts
+    report = json.loads((out / 'bag' / 'recording_report.json').read_text())
+    for topic in ONE_KHZ:
+        entry = report['topics'][topic]
+        assert entry['missing'] == 0 and entry['out_of_order'] == 0 and entry['off_grid'] == 0, \
+            (topic, entry)
+        assert n - 3 <= counts[topic] <= n, (topic, counts[topic], n)
+    assert counts['/ssm/vehicle/odom'] == n
+    assert report['topics']['/ssm/mocap/markers']['missing'] == 0
+    return counts
+
+
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
+def test_signal_to_launcher_ends_run_within_5s_with_128_plus_signal(tmp_path, sig):
+    out = tmp_path / 'run'
+    proc = _start_full_rate(out)
+    t0 = time.monotonic()
+    proc.send_signal(sig)
+    code, took, _, stderr = _wait(proc, t0)
+    assert code == 128 + sig, stderr
+    assert took < STOP_LIMIT_S, f'stop took {took:.2f} s'
+    assert f'stopped by {signal.Signals(sig).name}' in stderr
+    _assert_complete_bag(out)
+    codes = json.loads((out / 'run.json').read_text())['exit_codes']
+    assert all(c is not None and c >= 0 for c in codes.values()), codes  # nothing SIGKILLed
+    print(f'launcher {signal.Signals(sig).name}: exit {code} after {took:.2f} s')
+
+
+@pytest.mark.parametrize('node,sig', [
+    ('vehicle_sim', signal.SIGINT), ('camera', signal.SIGTERM), ('controller', signal.SIGINT),
+    ('mocap', signal.SIGTERM), ('recorder', signal.SIGINT),
+], ids=lambda v: v if isinstance(v, str) else signal.Signals(v).name)
+def test_signal_to_one_node_ends_run_within_5s_naming_it(tmp_path, node, sig):
+    out = tmp_path / 'run'
+    proc = _start_full_rate(out)
+    t0 = time.monotonic()
+    os.kill(node_pid(out, node), sig)
+    code, took, _, stderr = _wait(proc, t0)
+    assert code == 1, stderr
+    node_code = 128 + sig if node == 'vehicle_sim' else 0
+    assert f'error: node {node} ended with exit code {node_code}' in stderr, stderr
+    assert took < STOP_LIMIT_S, f'run took {took:.2f} s to end after the signal'
+    _assert_complete_bag(out)
+    print(f'{node} {signal.Signals(sig).name}: launcher exit {code} after {took:.2f} s')
