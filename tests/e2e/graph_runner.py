@@ -59,3 +59,15 @@ def stop(proc: subprocess.Popen, sig: int = signal.SIGINT, timeout: float = 30.0
     proc.send_signal(sig)
     out, err = proc.communicate(timeout=timeout)
     return proc.returncode, out, err
+
+
+def next_bag_file(out):
+    """Path of the run's .mcap (the recorder names it after the bag folder)."""
+    bag = out / 'bag'
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline:
+        files = list(bag.glob('*.mcap')) if bag.exists() else []
+        if files:
+            return files[0]
+        time.sleep(0.2)
+    raise TimeoutError(f'no .mcap appeared in {bag}')

@@ -4,11 +4,10 @@ from __future__ import annotations
 import json
 import os
 import signal
-import time
 
 import pytest
 
-from graph_runner import node_pid, run_launcher, start_launcher, stop, wait_for_file_growth
+from graph_runner import next_bag_file, node_pid, run_launcher, start_launcher, stop, wait_for_file_growth
 from ssm_tools.bag import open_bag
 
 pytestmark = pytest.mark.e2e
@@ -86,14 +85,3 @@ def test_sigint_closes_a_complete_bag(tmp_path):
     assert abs(counts['/ssm/camera/image_raw'] - n) <= 2
     assert abs(counts['/ssm/controller/command'] - n) <= 2
 
-
-def next_bag_file(out):
-    """Path of the run's .mcap (the recorder names it after the bag folder)."""
-    bag = out / 'bag'
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline:
-        files = list(bag.glob('*.mcap')) if bag.exists() else []
-        if files:
-            return files[0]
-        time.sleep(0.2)
-    raise TimeoutError(f'no .mcap appeared in {bag}')
