@@ -52,6 +52,9 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
                     help='parameter override, repeatable (e.g. controller.kp=0.8)')
     ap.add_argument('--list-scenarios', action='store_true', help='print the bundled scenarios and exit')
     ap.add_argument('--quiet', action='store_true', help='no progress line')
+    ap.add_argument('--compose', action='store_true',
+                    help='run every node in one process (separate nodes, one executor): faster, '
+                         'less isolated; logs in OUT/logs/graph.log')
     return ap.parse_args(argv)
 
 
@@ -101,6 +104,14 @@ def prepare_out(args: argparse.Namespace) -> Path:
         raise LaunchError(f'output folder {out} is not writable: {exc.strerror}; choose another with --out')
     if (out / 'bag').exists():
         raise LaunchError(f'{out / "bag"} already exists; choose a new --out folder (nothing is overwritten)')
+    if not args.out:  # default location: keep runs/latest pointing at the newest run
+        latest = out.parent / 'latest'
+        try:
+            if latest.is_symlink() or not latest.exists():
+                latest.unlink(missing_ok=True)
+                latest.symlink_to(out.name)
+        except OSError:
+            pass  # a convenience only
     free = shutil.disk_usage(out).free
     if free < MIN_FREE_BYTES:
         raise LaunchError(f'only {free // 2**20} MiB free under {out}; a run needs at least '
@@ -167,12 +178,29 @@ class Progress:
                 print(file=sys.stderr)
 
 
+def composed_process(plan: dict[str, Any], extra: Path, out: Path) -> NodeProcess:
+    """``--compose``: one process (``ssm_tools.compose``) with every node; it ends like the plant."""
+    nodes = plan['nodes']
+    files: list[Path] = []
+    for spec in nodes:
+        files += graph_desc.param_files(spec)
+    files += [plan['scenario'].path, extra]
+    argv = [sys.executable, '-m', 'ssm_tools.compose', '--nodes', ','.join(n.name for n in nodes),
+            '--ros-args']
+    for f in files:
+        argv += ['--params-file', str(f)]
+    plant = next(n for n in nodes if n.name == graph_desc.PLANT)
+    return NodeProcess(plant, argv, out / 'logs' / 'graph.log')
+
+
 def run(args: argparse.Namespace) -> int:
     plan = build_plan(args)
     out = prepare_out(args)
     extra = write_overrides(out, plan)
     procs = []
-    for spec in plan['nodes']:
+    if getattr(args, 'compose', False):
+        procs.append(composed_process(plan, extra, out))
+    for spec in [] if procs else plan['nodes']:
         files = graph_desc.param_files(spec) + [plan['scenario'].path, extra]
         procs.append(NodeProcess(spec, node_argv(spec, files), out / 'logs' / f'{spec.name}.log'))
     g = Graph(procs)
