@@ -150,10 +150,14 @@ def check_value(p: FlatParam, value: Any) -> Any:
     raise TypeError(f'{name}: unsupported parameter type {p.type!r}')
 
 
-def _range_text(spec: ParamSpec) -> str:
+def _bounds_text(spec: ParamSpec) -> str:
     lo = '-inf' if spec.low is None else f'{spec.low:g}'
     hi = 'inf' if spec.high is None else f'{spec.high:g}'
-    return f'[{lo}, {hi}] {spec.unit}'.rstrip()
+    return f'[{lo}, {hi}]'
+
+
+def _range_text(spec: ParamSpec) -> str:
+    return f'{_bounds_text(spec)} {spec.unit}'.rstrip()
 
 
 def from_flat(cls: type, values: Mapping[str, Any], *, strict: bool = True, prefix: str = '') -> Any:
@@ -204,7 +208,7 @@ def spec_table(cls: type) -> list[tuple[str, str, str, str, str]]:
         if s.choices:
             rng = ' / '.join(s.choices)
         elif s.low is not None or s.high is not None:
-            rng = _range_text(s).rsplit(' ', 1)[0] if s.unit else _range_text(s)
+            rng = _bounds_text(s)
         else:
             rng = ''
         rows.append((p.name, repr(p.default) if isinstance(p.default, str) else str(p.default),
