@@ -230,12 +230,19 @@ def run(args: argparse.Namespace) -> int:
     wall = time.monotonic() - t0
     summary = {'scenario': str(plan['scenario'].path), 'out': str(out), 'wall_time_s': round(wall, 3),
                'exit_codes': codes, 'argv': sys.argv[1:]}
-    (out / 'run.json').write_text(json.dumps(summary, indent=2))
+    try:
+        (out / 'run.json').write_text(json.dumps(summary, indent=2))
+    except OSError as exc:
+        print(f'warning: cannot write {out / "run.json"}: {exc.strerror}', file=sys.stderr)
     if failed is not None:
         print(f'error: node {failed.name} ended with exit code {failed.poll()}; stopped the rest. '
               f'Its last lines ({failed.log_path}):', file=sys.stderr)
         for line in failed.last_lines():
             print(f'  {line}', file=sys.stderr)
+        free = shutil.disk_usage(out).free
+        if free < 2**20:  # the node's own message may not have fitted in its log
+            print(f'error: the disk holding {out} is full ({free} B free); free some space, then '
+                  f'run `scripts/bag repair {out / "bag"}`', file=sys.stderr)
         return EXIT_NODE_FAILED
     recorded = not args.no_record
     if recorded:

@@ -9,6 +9,7 @@ the bag's summary, ``recording_report.json`` and returns the one-line-per-topic 
 from __future__ import annotations
 
 import json
+import os
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -113,6 +114,10 @@ class RecorderCore:
         self.errors: dict[str, int] = {}
         self._t_open = wall_clock()
         self.report: dict | None = None
+        #: end of the last chunk handed to the OS [B]: the file is readable up to here
+        self.good_bytes = self.writer._stream.tell()
+        self._flushed_seen = self.writer.chunks_flushed
+        self.abandoned = False
 
     def on_message(self, topic: str, data: bytes | memoryview) -> int | None:
         """Record one serialized message of ``topic``.
@@ -133,6 +138,8 @@ class RecorderCore:
         if topic == '/clock' and (self.last_clock_ns is None or t > self.last_clock_ns):
             self.last_clock_ns = t
         self.writer.write(self._records[topic], t, data)
+        if self.writer.chunks_flushed != self._flushed_seen:
+            self._note_flush()
         self.gaps[topic].feed(t)
         if topic in self._streams:
             newest = self._streams[topic]
@@ -172,8 +179,32 @@ class RecorderCore:
 
     def tick(self) -> None:
         """Call periodically (wall time): closes an old chunk while no message arrives."""
-        if not self.writer.closed:
-            self.writer.maybe_flush()
+        if not self.writer.closed and not self.abandoned:
+            if self.writer.maybe_flush():
+                self._note_flush()
+
+    def _note_flush(self) -> None:
+        self._flushed_seen = self.writer.chunks_flushed
+        self.good_bytes = self.writer._stream.tell()
+
+    def abandon(self) -> int:
+        """After a write error (disk full): cut the file back to the last complete chunk.
+
+        Frees the space of the partial chunk (so the logs and the repair have room), leaves
+        a file that ``scripts/bag repair`` reads up to that chunk, and releases it. Returns
+        the readable size [B]. The bag cannot be closed normally afterwards.
+        """
+        if not self.abandoned:
+            self.abandoned = True
+            try:
+                self.writer._stream.close()
+            except (OSError, ValueError):
+                pass  # the buffered tail cannot be written either; it is cut off below
+            try:
+                os.truncate(self.writer.mcap_path, self.good_bytes)
+            except OSError:
+                pass
+        return self.good_bytes
 
     @property
     def counts(self) -> dict[str, int]:

@@ -21,7 +21,7 @@ from rosgraph_msgs.msg import Clock
 
 from ssm_common import qos, spin, stamps
 from ssm_common.ros_params import declare_params
-from ssm_tools.errors import BagError
+from ssm_tools.errors import BagError, repair_hint
 from ssm_tools.recorder import RecorderCore, RecorderParams
 
 FLUSH_TIMER_S = 0.1
@@ -37,8 +37,11 @@ def message_class(msgtype: str) -> type:
 class RecorderNode(Node):
     """The recorder. ``close()`` finishes the bag (also called by ``main`` on shutdown)."""
 
-    def __init__(self, *, context: Context | None = None, **kwargs) -> None:
+    def __init__(self, *, context: Context | None = None, stop: spin.StopFlag | None = None,
+                 **kwargs) -> None:
         super().__init__('recorder', context=context, **kwargs)
+        self._stop = stop
+        self.write_error: str | None = None  # set when the bag could not be written (disk full)
         self.params: RecorderParams = declare_params(self, RecorderParams)
         self.core = RecorderCore(self.params)
         self._progress_pub = self.create_publisher(Clock, self.params.progress_topic,
@@ -61,7 +64,13 @@ class RecorderNode(Node):
 
     def _tick(self) -> None:
         """Wall-clock timer: flush an old chunk; report progress the step cadence missed."""
-        self.core.tick()
+        if self.write_error is not None:
+            return
+        try:
+            self.core.tick()
+        except OSError as exc:
+            self._write_failed(exc)
+            return
         t = self.core.flush_progress()
         if t is not None:
             self._publish_progress(t)
@@ -70,10 +79,30 @@ class RecorderNode(Node):
         on_message = self.core.on_message
 
         def cb(data: bytes) -> None:
-            t = on_message(topic, data)
+            if self.write_error is not None:
+                return
+            try:
+                t = on_message(topic, data)
+            except OSError as exc:
+                self._write_failed(exc)
+                return
             if t is not None:
                 self._publish_progress(t)
         return cb
+
+    def _write_failed(self, exc: OSError) -> None:
+        """The disk refused a write (full, or gone): stop recording and say so (exit 1)."""
+        clock = self.core.last_clock_ns
+        self.write_error = (f'cannot write the bag {self.core.bag_dir}: {exc.strerror or exc}; '
+                            f'recording stopped at sim time '
+                            f'{"-" if clock is None else f"{clock / 1e9:.3f} s"}')
+        self._draining = True  # no more progress: a lockstep plant stops producing
+        kept = self.core.abandon()
+        self.write_error += (f'; the file is kept readable up to its last complete chunk '
+                             f'({kept} B): {repair_hint(self.core.bag_dir)}')
+        if self._stop is None:
+            raise spin.NodeFailure(self.write_error) from exc
+        self._stop.fail(self.write_error)
 
     def drain(self) -> int:
         """Take the messages DDS has already delivered (the producers are stopping too).
@@ -83,7 +112,8 @@ class RecorderNode(Node):
         published any more, so when the recorder alone is stopped a lockstep plant runs on
         for at most its follower window and the drain ends well before ``drain_timeout``.
         """
-        if self.params.drain_timeout <= 0 or not self.context.ok() or self.core.report:
+        if self.params.drain_timeout <= 0 or not self.context.ok() or self.core.report or \
+                self.write_error is not None:
             return 0
         self._draining = True
         before = total = sum(self.core.counts.values())
@@ -104,10 +134,18 @@ class RecorderNode(Node):
 
     def close(self) -> str:
         """Drain, close the bag; return (and print) the per-topic summary."""
+        if self.write_error is not None:  # spin.run has printed it as the node's error
+            return f'bag {self.core.bag_dir} left unfinished: {self.write_error}'
         drained = self.drain()
         if drained:
             self.get_logger().info(f'drained {drained} messages after the stop request')
-        text = self.core.close()
+        try:
+            text = self.core.close()
+        except OSError as exc:
+            text = (f'bag {self.core.bag_dir} left unfinished ({exc.strerror or exc}); free some '
+                    f'space, then {repair_hint(self.core.bag_dir)}')
+            print(text, file=sys.stderr, flush=True)
+            return text
         print(text, flush=True)
         return text
 
@@ -118,7 +156,7 @@ def main(args: list[str] | None = None) -> None:
 
     def make(context, stop) -> RecorderNode:
         try:
-            return RecorderNode(context=context)
+            return RecorderNode(context=context, stop=stop)
         except BagError as exc:
             raise spin.NodeFailure(f'cannot record: {exc}') from exc
 

@@ -1,0 +1,142 @@
+"""End to end, issue 7 "Bad parameters" (scenario files) and "Disk full or unwritable output
+folder", through the launcher.
+
+* a malformed scenario YAML, an unknown key or a bad value in it: exit 2, one line naming
+  the file and the line, nothing started;
+* an unwritable output folder, or one with too little room: exit 2 before anything starts;
+* the disk filling up mid-run (a small tmpfs; needs root to mount, skipped otherwise): the
+  recorder stops with "No space left on device", the launcher stops the rest and exits 1
+  naming it, and the bag is repairable.
+"""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import time
+from contextlib import contextmanager
+from pathlib import Path
+
+import pytest
+
+from graph_runner import run_launcher, start_launcher
+from ssm_tools.bag import open_bag
+from ssm_tools.errors import BagTruncatedError
+
+pytestmark = pytest.mark.e2e
+
+
+@pytest.mark.parametrize('text,line,needle', [
+    ('controller:\n  ros__parameters:\n    kp: 1.0\n   ki: 2.0\n', 4, 'malformed YAML'),
+    ('vehicle_sim:\n  ros__parameters:\n    sim: {duration: 1.0\n', 4, 'malformed YAML'),
+    ('controller:\n  ros__parameters:\n    kp: 1.0\n    kpp: 2.0\n', 4, 'kpp'),
+    ('controller:\n  ros__parameters:\n    kp: .nan\n', 3, 'not a finite number'),
+    ('vehicle_sim:\n  ros__parameters:\n    sim:\n      physics_step: -1.0\n', 4, 'allowed range'),
+    ('camera:\n  ros__parameters:\n    seed: [1, 2]\n', 3, 'seed'),
+    ('nosuchnode:\n  ros__parameters:\n    kp: 1.0\n', 3, 'nosuchnode'),
+], ids=['indent', 'unclosed', 'unknown-key', 'nan', 'range', 'type', 'unknown-node'])
+def test_bad_scenario_file_exits_2_naming_file_and_line(tmp_path, text, line, needle):
+    scenario = tmp_path / 'broken.yaml'
+    scenario.write_text(text)
+    out = tmp_path / 'out'
+    res = run_launcher(['--scenario', str(scenario), '--duration', '1', '--out', str(out)], timeout=60)
+    lines = [line for line in res.stderr.splitlines() if line.strip()]
+    assert res.returncode == 2, res.stderr
+    assert len(lines) == 1, lines
+    assert f'{scenario}:{line}:' in lines[0] and needle in lines[0], lines[0]
+    assert not out.exists()
+    print(lines[0])
+
+
+@contextmanager
+def _tmpfs(path: Path, options: str):
+    path.mkdir(parents=True, exist_ok=True)
+    if os.geteuid() != 0:
+        pytest.skip('mounting a tmpfs needs root')
+    res = subprocess.run(['mount', '-t', 'tmpfs', '-o', options, 'tmpfs', str(path)],
+                         capture_output=True, text=True)
+    if res.returncode != 0:
+        pytest.skip(f'mount -t tmpfs not permitted here: {res.stderr.strip()}')
+    try:
+        yield path
+    finally:
+        subprocess.run(['umount', '-l', str(path)], check=False)
+
+
+def test_unwritable_output_folder_is_refused_before_start(tmp_path):
+    if os.geteuid() == 0:
+        ctx = _tmpfs(tmp_path / 'ro', 'ro,size=1m')  # root ignores permission bits
+    else:
+        (tmp_path / 'ro').mkdir()
+        (tmp_path / 'ro').chmod(0o500)
+        ctx = None
+    with ctx if ctx is not None else _nothing():
+        out = tmp_path / 'ro' / 'run'
+        res = run_launcher(['--scenario', 'low_speed', '--duration', '1', '--out', str(out)], timeout=60)
+    lines = [line for line in res.stderr.splitlines() if line.strip()]
+    assert res.returncode == 2 and len(lines) == 1, res.stderr
+    assert f'output folder {out} is not writable' in lines[0] and '--out' in lines[0], lines[0]
+
+
+def test_too_little_free_space_is_refused_before_start(tmp_path):
+    with _tmpfs(tmp_path / 'small', 'size=20m') as mnt:
+        res = run_launcher(['--scenario', 'low_speed', '--duration', '1', '--out', str(mnt / 'run')],
+                           timeout=60)
+        lines = [line for line in res.stderr.splitlines() if line.strip()]
+        assert res.returncode == 2 and len(lines) == 1, res.stderr
+        assert 'MiB free under' in lines[0] and 'needs at least' in lines[0], lines[0]
+        assert not (mnt / 'run' / 'bag').exists()
+
+
+@contextmanager
+def _nothing():
+    yield
+
+
+def test_disk_full_mid_run_stops_the_recorder_cleanly_and_the_launcher_names_it(tmp_path):
+    with _tmpfs(tmp_path / 'disk', 'size=240m') as mnt:
+        out = mnt / 'run'
+        proc = start_launcher(['--scenario', 'low_speed', '--duration', '60', '--out', str(out)])
+        try:
+            deadline = time.monotonic() + 120
+            while not list((out / 'bag').glob('*.mcap')) if (out / 'bag').exists() else True:
+                assert time.monotonic() < deadline and proc.poll() is None, proc.communicate()
+                time.sleep(0.1)
+            mcap = next((out / 'bag').glob('*.mcap'))
+            while mcap.stat().st_size < 1_000_000:
+                assert time.monotonic() < deadline and proc.poll() is None, proc.communicate()
+                time.sleep(0.1)
+            # fill the disk, leaving ~3 MB: the recorder runs out within a few chunks
+            st = os.statvfs(mnt)
+            ballast = mnt / 'ballast'
+            with open(ballast, 'wb', buffering=0) as fh:
+                left = st.f_bavail * st.f_frsize - 3_000_000
+                block = b'\0' * (1 << 20)
+                try:
+                    while left > 0:
+                        left -= fh.write(block[:min(left, len(block))])
+                except OSError:
+                    pass  # the recording got there first: the disk is full either way
+            print(f'ballast leaves {os.statvfs(mnt).f_bavail * st.f_frsize} B free')
+            t_full = time.monotonic()
+            _, stderr = proc.communicate(timeout=90)
+            took = time.monotonic() - t_full
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+                proc.communicate()
+        assert proc.returncode == 1, stderr
+        assert 'node recorder ended with exit code 1' in stderr, stderr
+        # the recorder says so in its log when the log still had room, the launcher when not
+        assert ('No space left on device' in stderr or 'is full' in stderr) and \
+            'scripts/bag repair' in stderr, stderr
+        print(f'disk full: launcher exit 1 {took:.1f} s after the disk filled; stderr:\n{stderr}')
+        ballast.unlink()
+        with pytest.raises(BagTruncatedError, match='scripts/bag repair'):
+            open_bag(out / 'bag')
+        res = subprocess.run([sys.executable, '-m', 'ssm_tools.bag_cli', 'repair', str(out / 'bag')],
+                             capture_output=True, text=True, timeout=120)
+        assert res.returncode == 0, res.stderr
+        print(res.stdout)
+        counts = open_bag(out / 'bag').counts()
+        assert counts['/clock'] > 100, counts
