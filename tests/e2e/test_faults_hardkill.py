@@ -1,0 +1,138 @@
+"""End to end, issue 7 "Hard kill" and "Shared memory": one real recording whose recorder is
+SIGKILLed at full rate.
+
+* the launcher stops the rest and exits 1 naming the recorder;
+* the analysis refuses the damaged bag at once with a named error and the repair command;
+* ``scripts/bag repair`` makes it readable and reports what was lost, which is at most the
+  last second of data (the plant's own log says where it stopped);
+* no stale Fast DDS segment (one whose lock nobody holds) is left in /dev/shm by the run.
+"""
+from __future__ import annotations
+
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from graph_runner import node_pid, start_launcher, wait_for_file_growth
+from ssm_tools.bag import open_bag
+
+pytestmark = pytest.mark.e2e
+
+SHM = Path('/dev/shm')
+
+
+def _locked_inodes() -> set[int]:
+    """Inodes of files some live process holds a lock on (from /proc/locks)."""
+    out = set()
+    for line in Path('/proc/locks').read_text().splitlines():
+        parts = line.split()
+        dev_inode = next((p for p in parts if p.count(':') == 2), None)
+        if dev_inode is not None:
+            out.add(int(dev_inode.rsplit(':', 1)[1]))
+    return out
+
+
+def _fastdds_lock_files() -> dict[str, int]:
+    """Fast DDS shared-memory lock files (``*_el``) in /dev/shm: name -> inode."""
+    found = {}
+    for p in SHM.glob('fastrtps_*_el'):
+        try:
+            found[p.name] = p.stat().st_ino
+        except FileNotFoundError:
+            pass
+    return found
+
+
+def _stale(names) -> list[str]:
+    """Of the given lock files, those still present that no live process holds."""
+    locked = _locked_inodes()
+    now = _fastdds_lock_files()
+    return sorted(n for n in names if n in now and now[n] not in locked)
+
+
+@pytest.fixture(scope='module')
+def killed_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp('hardkill') / 'run'
+    before = set(_fastdds_lock_files())
+    proc = start_launcher(['--scenario', 'high_speed', '--duration', '120', '--out', str(out)])
+    try:
+        mcap = out / 'bag' / 'bag_0.mcap'
+        wait_for_file_growth(mcap, 4_000_000)
+        during = set(_fastdds_lock_files()) - before
+        os.kill(node_pid(out, 'recorder'), signal.SIGKILL)
+        t_kill = time.monotonic()
+        _, stderr = proc.communicate(timeout=60)
+        took = time.monotonic() - t_kill
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    created = (set(_fastdds_lock_files()) | during) - before
+    return {'out': out, 'code': proc.returncode, 'stderr': stderr, 'took': took,
+            'created': created, 'stale': _stale(created)}
+
+
+def test_recorder_sigkill_makes_the_launcher_exit_1_naming_it(killed_run):
+    assert killed_run['code'] == 1, killed_run['stderr']
+    assert f'node recorder ended with exit code {-signal.SIGKILL}' in killed_run['stderr']
+    assert killed_run['took'] < 5.0, killed_run['took']
+
+
+def test_analysis_refuses_the_damaged_bag_naming_the_repair_command(killed_run):
+    bag = killed_run['out'] / 'bag'
+    t0 = time.monotonic()
+    res = subprocess.run([sys.executable, '-m', 'ssm_tools.analysis.cli', str(bag)],
+                         capture_output=True, text=True, timeout=60)
+    took = time.monotonic() - t0
+    assert res.returncode == 2, (res.stdout, res.stderr)
+    lines = [line for line in res.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1, lines
+    assert re.match(r'error: (BagTruncatedError|MetadataMissingError|SummaryMissingError): ', lines[0])
+    assert f'scripts/bag repair {bag}' in lines[0], lines[0]
+    assert not (killed_run['out'] / 'metrics.json').exists()  # no silent partial result
+    print(f'analysis refused in {took:.2f} s: {lines[0][:120]}')
+
+
+def test_repair_recovers_all_but_the_last_second_and_reports_the_loss(killed_run):
+    out = killed_run['out']
+    bag = out / 'bag'
+    res = subprocess.run([sys.executable, '-m', 'ssm_tools.bag_cli', 'repair', str(bag), '--json'],
+                         capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    report = json.loads(res.stdout)
+    assert report['rewritten'] and report['damaged_copy']
+    assert report['recovered_bytes'] + report['lost_tail_bytes'] == report['original_bytes']
+    b = open_bag(bag)
+    counts = b.counts()
+    for topic, r in report['topics'].items():
+        assert counts[topic] == r['count'], topic
+        if r['expected'] is not None:  # the loss reported is exactly what the grid says is gone
+            assert r['missing'] == r['expected'] - r['count'] >= 0, (topic, r)
+            assert r['missing'] <= 5, (topic, r)  # only the pipeline's last few messages
+    # the plant's log says where the run was when the launcher stopped it
+    plant_log = (out / 'logs' / 'vehicle_sim.log').read_text()
+    m = re.search(r'stopped at t = ([0-9.]+) s', plant_log)
+    assert m, plant_log[-2000:]
+    plant_end = float(m.group(1))
+    last_recovered = report['last_clock_ns'] / 1e9
+    lost_s = plant_end - last_recovered
+    print(f'recovered up to {last_recovered:.3f} s of {plant_end:.3f} s: lost {lost_s:.3f} s of sim '
+          f'time, {report["lost_tail_bytes"]} B tail; {counts["/clock"]} steps kept')
+    assert 0 <= lost_s <= 1.0
+    # the repaired bag now passes the stamp-grid check except for the pipeline's tail
+    res = subprocess.run([sys.executable, '-m', 'ssm_tools.bag_cli', 'check', str(bag)],
+                         capture_output=True, text=True, timeout=60)
+    assert 'missing 0 in 0 gaps' in res.stdout, res.stdout
+
+
+def test_no_stale_shared_memory_segments_are_left(killed_run):
+    assert killed_run['created'], 'the run created no Fast DDS segments: transport not SHM?'
+    assert killed_run['stale'] == [], (
+        f'{len(killed_run["stale"])} stale segments left by the run: {killed_run["stale"]}')
