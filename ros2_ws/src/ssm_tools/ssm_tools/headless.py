@@ -96,7 +96,8 @@ class HeadlessResult:
 class HeadlessLoop:
     """Plant -> camera -> controller -> (latency) -> plant, and plant -> mocap, in one loop."""
 
-    def __init__(self, resolved: dict[str, Any], keep_odom: bool = True) -> None:
+    def __init__(self, resolved: dict[str, Any], keep_odom: bool = True,
+                 keep_poses: bool = False) -> None:
         vp = resolved[graph_desc.PLANT]
         cp, kp, mp = resolved['camera'], resolved['controller'], resolved['mocap']
         self.vp = vp
@@ -114,6 +115,9 @@ class HeadlessLoop:
                                                          k.width, k.height))
         self.mocap = MocapEmulator(mp)
         self.keep_odom = keep_odom
+        #: (t_ns, x, y, theta, arm, steer) per state when ``keep_poses`` (for the bench)
+        self.poses: list[tuple[int, float, float, float, float, float]] | None = (
+            [] if keep_poses else None)
         self.result = HeadlessResult()
 
     def _publish(self, out: PlantOutput) -> None:
@@ -128,6 +132,8 @@ class HeadlessLoop:
         # camera node: odom + joint_states paired by stamp
         theta = yaw_from_quaternion(qx, qy, qz, qw)
         arm, steer = out.arm_angle, out.steer_angle
+        if self.poses is not None:
+            self.poses.append((t, px, py, theta, arm, steer))
         if all(map(math.isfinite, (px, py, theta, arm))):
             frame = self.renderer.render(px, py, theta, arm, stamp_ns=t)
             r.frames += 1

@@ -15,6 +15,7 @@ Published per step k (stamp ``t_k = k ms``): /clock, /ssm/vehicle/odom,
 """
 from __future__ import annotations
 
+import json
 import math
 import sys
 import time
@@ -39,6 +40,7 @@ COMMAND_TOPIC = '/ssm/controller/command'
 STATUS_CHANNELS = ('sim_time', 'lap', 'progress', 'speed', 'real_time_factor', 'late_commands',
                    'rejected_commands', 'friction_case')
 STATUS_PERIOD_STEPS = 100  # 10 Hz of sim time
+STATS_PREFIX = 'run stats: '  # followed by one JSON object (see run_stats)
 TYRE_CHANNELS = ('front_slip_angle', 'rear_slip_angle', 'front_lateral_force', 'rear_lateral_force',
                  'rear_friction_force', 'drive_force', 'front_axle_speed', 'rear_axle_speed',
                  'friction_case', 'drive_enabled')
@@ -104,6 +106,7 @@ class VehicleSimNode(Node):
         self.course = p.course.build()
         self.laps = LapCounter(self.course)
         self._wall_start = 0.0
+        self._stepping_wall: float | None = None  # realtime: wall time of the last step [s]
 
         self.started = False
         self.finished = False
@@ -185,6 +188,7 @@ class VehicleSimNode(Node):
             k = self.plant.k
             if self.total_steps and k >= self.total_steps - 1:
                 self._rt_timer.cancel()
+                self._stepping_wall = time.monotonic() - self._wall_start
                 self._drain_deadline = time.monotonic() + self.params.sim.lockstep_timeout
                 self._drain_timer = self.create_timer(0.02, self._drain_tick)
                 return
@@ -215,7 +219,21 @@ class VehicleSimNode(Node):
             log.info(f'realtime: {self.rt_late_steps} late commands, '
                      f'{self.rt_steps_over_2ms} steps > 2 ms behind, worst lag '
                      f'{self.rt_worst_lag_ns / 1e6:.2f} ms')
+        log.info(STATS_PREFIX + json.dumps(self.run_stats()))
         self.stop.finish()
+
+    def run_stats(self) -> dict:
+        """Figures of the finished run (read by ``ssm_tools.bench`` from the node's log)."""
+        wall = time.monotonic() - self._wall_start
+        steps = self.plant.k + 1
+        sim_s = self.plant.t_ns / 1e9
+        return {'mode': self.params.sim.clock_mode, 'steps': steps, 'sim_s': sim_s,
+                'wall_s': round(wall, 6), 'rtf': round(sim_s / wall, 4) if wall > 0 else 0.0,
+                'late_steps': self.rt_late_steps, 'steps_over_2ms': self.rt_steps_over_2ms,
+                'worst_lag_ms': round(self.rt_worst_lag_ns / 1e6, 3),
+                'rejected_commands': self.rejected_commands,
+                'stepping_wall_s': (None if self._stepping_wall is None
+                                    else round(self._stepping_wall, 6))}
 
     def close(self) -> None:
         """Called by ``spin.run`` after the spin loop: say where a stop left the run."""

@@ -1,0 +1,54 @@
+"""End to end: the CI form of ./scripts/bench runs and reports every figure.
+
+Thresholds are reported by the bench (PASS / FAIL column), never asserted here: this
+test only keeps the bench from rotting. No timed assertions.
+"""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+pytestmark = pytest.mark.e2e
+
+FIGURES = {
+    'lockstep': ('rtf', 'wall_s', 'launcher_wall_s', 'frames_missing', 'messages_missing',
+                 'cpu_s.total', 'cpu_s.vehicle_sim', 'cpu_s.camera', 'cpu_s.controller',
+                 'cpu_s.mocap', 'cpu_s.recorder'),
+    'realtime': ('camera_rate_hz', 'late_frames', 'lost_frames', 'worst_lag_ms',
+                 'share_steps_over_2ms_pct', 'cpu_s.total'),
+    'components': ('render_us_per_frame', 'detect_us_per_frame', 'plant_us_per_sim_ms',
+                   'recorder_msgs_per_s', 'recorder_mb_per_s'),
+    'headless': ('rtf', 'rtf_cpu', 'wall_s'),
+}
+
+
+def test_short_bench_writes_every_figure_and_compares(tmp_path):
+    out = tmp_path / 'bench'
+    cmd = [sys.executable, '-m', 'ssm_tools.bench', '--short', '--duration', '1.0', '--out', str(out)]
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=600, env=dict(os.environ),
+                         stdin=subprocess.DEVNULL)
+    assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-3000:]
+    data = json.loads((out / 'bench.json').read_text())
+    for section, names in FIGURES.items():
+        figs = data['figures'][section]
+        for name in names:
+            assert name in figs, (section, name, sorted(figs))
+            assert set(figs[name]) >= {'median', 'min', 'max', 'n'}
+    assert data['machine']['nproc'] >= 1 and data['machine']['cpu_model'] is not None
+    for key, t in data['targets'].items():
+        assert t['verdict'] in ('PASS', 'FAIL'), (key, t)
+    assert 'PASS' in res.stdout or 'FAIL' in res.stdout
+    # --compare against itself: nothing moved
+    res2 = subprocess.run([sys.executable, '-m', 'ssm_tools.bench', '--short', '--only', 'headless',
+                           '--duration', '0.5', '--out', str(tmp_path / 'b2'),
+                           '--compare', str(out / 'bench.json')],
+                          capture_output=True, text=True, timeout=300, env=dict(os.environ),
+                          stdin=subprocess.DEVNULL)
+    assert res2.returncode == 0, res2.stderr[-3000:]
+    assert 'compared with' in res2.stdout
+    moved = json.loads((tmp_path / 'b2' / 'bench.json').read_text())['compare']['moved']
+    assert isinstance(moved, list)
