@@ -14,4 +14,4 @@ mocap:
     volume_min: [-1.6, -1.1, -0.1]  # capture volume, lower corner (x, y, z) in frame mocap
     volume_max: [1.3, 1.1, 1.0]     # capture volume, upper corner
     export_path: ''               # ProReflex-like TSV written during the run ('' = none)
-    executor: single_threaded     # rclpy executor: single_threaded or events
+    executor: events              # rclpy executor: events (less CPU) or single_threaded

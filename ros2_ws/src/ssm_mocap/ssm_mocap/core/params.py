@@ -51,7 +51,7 @@ class MocapParams:
     export_path: str = param(
         '', 'ProReflex-like tab-separated text file written during the run (empty = no file)')
     executor: str = param(
-        'single_threaded', 'rclpy executor of the node (see ssm_common.spin)',
+        'events', 'rclpy executor of the node (see ssm_common.spin; events is the faster)',
         choices=('single_threaded', 'events'))
 
     def check(self) -> None:
