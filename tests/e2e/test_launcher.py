@@ -58,7 +58,7 @@ def test_killing_one_node_stops_the_rest_and_names_it(tmp_path):
         wait_for_file_growth(next_bag_file(out), 2_000_000)
         pid = node_pid(out, 'camera')
         os.kill(pid, signal.SIGKILL)
-        _, stdout, stderr = proc.communicate(timeout=60)
+        _stdout, stderr = proc.communicate(timeout=60)
     finally:
         if proc.poll() is None:
             proc.kill()
