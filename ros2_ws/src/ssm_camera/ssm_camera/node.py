@@ -17,6 +17,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import CameraInfo, Image, JointState
 
 from ssm_camera.core.camera import CameraModel
+from ssm_camera.core.errors import CameraError
 from ssm_camera.core.params import CameraParams
 from ssm_camera.core.render import Renderer
 from ssm_common import qos, spin, stamps
@@ -115,7 +116,11 @@ class CameraNode(Node):
         if not all(map(math.isfinite, (p.x, p.y, theta, arm))):
             self._reject(f'non-finite pose or arm angle at {t_ns} ns')
             return
-        frame = self.renderer.render(p.x, p.y, theta, arm, stamp_ns=t_ns)
+        try:
+            frame = self.renderer.render(p.x, p.y, theta, arm, stamp_ns=t_ns)
+        except (CameraError, ArithmeticError, ValueError) as exc:  # e.g. an absurd arm angle
+            self._reject(f'cannot render the state at {t_ns} ns: {exc}')
+            return
         img = self._image
         stamps.to_msg(t_ns, img.header.stamp)
         img.data = frame.tobytes()
