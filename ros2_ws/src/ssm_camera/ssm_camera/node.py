@@ -20,7 +20,7 @@ from ssm_camera.core.camera import CameraModel
 from ssm_camera.core.errors import CameraError
 from ssm_camera.core.params import CameraParams
 from ssm_camera.core.render import Renderer
-from ssm_common import qos, spin, stamps
+from ssm_common import odom_cdr, qos, spin, stamps
 from ssm_common.pairing import StampPairer
 from ssm_common.planar import yaw_from_quaternion
 from ssm_common.ros_params import declare_params, watch_params
@@ -57,7 +57,8 @@ class CameraNode(Node):
         stream = qos.stream()
         self.pub_image = self.create_publisher(Image, '/ssm/camera/image_raw', stream)
         self.pub_info = self.create_publisher(CameraInfo, '/ssm/camera/camera_info', qos.latched())
-        self.create_subscription(Odometry, '/ssm/vehicle/odom', self._on_odom, stream)
+        # raw: the pose is read from the CDR bytes (ssm_common.odom_cdr), ~40 us less per state
+        self.create_subscription(Odometry, '/ssm/vehicle/odom', self._on_odom, stream, raw=True)
         self.create_subscription(JointState, '/ssm/vehicle/joint_states', self._on_joints, stream)
 
         self._image = Image()
@@ -80,8 +81,13 @@ class CameraNode(Node):
         self.get_logger().warning(f'refused input ({self.rejected} so far): {why}',
                                   throttle_duration_sec=1.0)
 
-    def _on_odom(self, msg: Odometry) -> None:
-        self._offer(stamps.from_msg(msg.header.stamp), msg, True)
+    def _on_odom(self, data: bytes) -> None:
+        try:
+            t_ns, pose, _twist = odom_cdr.read(data)
+        except odom_cdr.OdomDecodeError as exc:
+            self._reject(str(exc))
+            return
+        self._offer(t_ns, pose, True)
 
     def _on_joints(self, msg: JointState) -> None:
         self._offer(stamps.from_msg(msg.header.stamp), msg, False)
@@ -105,19 +111,19 @@ class CameraNode(Node):
                 return None
         return joints.position[i] if i < len(joints.position) else None
 
-    def _render(self, t_ns: int, odom: Odometry, joints: JointState) -> None:
+    def _render(self, t_ns: int, pose: tuple[float, ...], joints: JointState) -> None:
+        """``pose``: (x, y, z, qx, qy, qz, qw) of the odometry (``odom_cdr.read``)."""
         arm = self._arm_angle(joints)
-        p = odom.pose.pose.position
-        q = odom.pose.pose.orientation
-        theta = yaw_from_quaternion(q.x, q.y, q.z, q.w)
+        x, y, _z, qx, qy, qz, qw = pose
+        theta = yaw_from_quaternion(qx, qy, qz, qw)
         if arm is None:
             self._reject('joint_states has no camera_arm position')
             return
-        if not all(map(math.isfinite, (p.x, p.y, theta, arm))):
+        if not all(map(math.isfinite, (x, y, theta, arm))):
             self._reject(f'non-finite pose or arm angle at {t_ns} ns')
             return
         try:
-            frame = self.renderer.render(p.x, p.y, theta, arm, stamp_ns=t_ns)
+            frame = self.renderer.render(x, y, theta, arm, stamp_ns=t_ns)
         except (CameraError, ArithmeticError, ValueError) as exc:  # e.g. an absurd arm angle
             self._reject(f'cannot render the state at {t_ns} ns: {exc}')
             return

@@ -22,7 +22,7 @@ from rclpy.context import Context
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
-from ssm_common import qos, spin, stamps
+from ssm_common import odom_cdr, qos, spin, stamps
 from ssm_common.planar import body_to_course, yaw_from_quaternion
 from ssm_common.ros_params import declare_params
 from ssm_mocap.core import (ExportError, MarkerSample, MocapEmulator, MocapParams,
@@ -72,7 +72,8 @@ class MocapNode(Node):
         self._progress = Clock()
         self._markers_pub = self.create_publisher(PoseArray, MARKERS_TOPIC, qos.stream())
         self._progress_pub = self.create_publisher(Clock, PROGRESS_TOPIC, qos.stream(depth=10))
-        self._sub = self.create_subscription(Odometry, ODOM_TOPIC, self._on_odom, qos.stream())
+        self._sub = self.create_subscription(Odometry, ODOM_TOPIC, self._on_odom, qos.stream(),
+                                             raw=True)  # decoded by odom_cdr: ~40 us less
         self._last_accepted_ns = -1
         self._reported_ns = -1
         # progress also on a wall-clock timer, so the plant sees the last steps of a run
@@ -83,16 +84,14 @@ class MocapNode(Node):
             f'{self.params.noise_sigma * 1e3:.4f} mm within +-{self.params.noise_limit * 1e3:.3f} mm, '
             f'seed {self.params.seed}, export {self.params.export_path or "off"}')
 
-    def _on_odom(self, msg: Odometry) -> None:
-        t_ns = stamps.from_msg(msg.header.stamp)
-        pose, twist = msg.pose.pose, msg.twist.twist
-        q = pose.orientation
-        theta = yaw_from_quaternion(q.x, q.y, q.z, q.w)
-        vx, vy = body_to_course(theta, twist.linear.x, twist.linear.y)
+    def _on_odom(self, data: bytes) -> None:
+        """One serialized odometry message (raw subscription; see ``ssm_common.odom_cdr``)."""
         try:
-            samples = self.emulator.feed(t_ns, pose.position.x, pose.position.y, theta, vx, vy,
-                                         twist.angular.z)
-        except (NonFiniteStateError, StampOrderError) as exc:
+            t_ns, (x, y, _z, qx, qy, qz, qw), twist = odom_cdr.read(data)
+            theta = yaw_from_quaternion(qx, qy, qz, qw)
+            vx, vy = body_to_course(theta, twist[0], twist[1])
+            samples = self.emulator.feed(t_ns, x, y, theta, vx, vy, twist[5])
+        except (NonFiniteStateError, StampOrderError, odom_cdr.OdomDecodeError) as exc:
             self.rejected += 1
             self.get_logger().warning(f'odometry message refused ({self.rejected} so far): {exc}',
                                       throttle_duration_sec=1.0)

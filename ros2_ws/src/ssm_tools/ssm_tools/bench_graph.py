@@ -68,7 +68,7 @@ def plant_stats(log: Path) -> dict | None:
 
 def run_graph(out: Path, duration: float, *, scenario: str = 'high_speed', realtime: bool = False,
               compose: bool = False, seed: int | None = 1, extra: list[str] | None = None,
-              timeout: float | None = None) -> dict:
+              timeout: float | None = None, env: dict[str, str] | None = None) -> dict:
     """Run the launcher once (recording, no analysis); return its figures.
 
     Keys: ``exit_code``, ``launcher_wall_s`` (whole command incl. start-up), the plant stats
@@ -86,7 +86,7 @@ def run_graph(out: Path, duration: float, *, scenario: str = 'high_speed', realt
     argv += extra or []
     t0 = time.monotonic()
     proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            stdin=subprocess.DEVNULL, env=dict(os.environ))
+                            stdin=subprocess.DEVNULL, env={**os.environ, **(env or {})})
     cpu: dict[str, float] = {}
     pids: dict[int, str] = {}
     deadline = t0 + (timeout or 120.0 + 30.0 * duration)

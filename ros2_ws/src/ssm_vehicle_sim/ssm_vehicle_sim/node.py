@@ -25,7 +25,7 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
-from ssm_common import named_values, qos, spin, stamps
+from ssm_common import named_values, odom_cdr, qos, spin, stamps
 from ssm_common.params import ParameterError
 from ssm_common.ros_params import declare_params, watch_params
 from ssm_vehicle_sim.core.errors import CommandError
@@ -96,9 +96,7 @@ class VehicleSimNode(Node):
         watch_params(self, lambda: self.params, self._refuse_change)
 
         self._clock_msg = Clock()
-        self._odom = Odometry()
-        self._odom.header.frame_id = 'course'
-        self._odom.child_frame_id = 'base_link'
+        self._odom = odom_cdr.OdomWriter('course', 'base_link')
         self._joints = JointState()
         self._joints.name = ['camera_arm', 'rear_steer']
         self._tyres = named_values.make(TYRE_CHANNELS)
@@ -267,15 +265,10 @@ class VehicleSimNode(Node):
         stamps.to_msg(t, self._clock_msg.clock)
         self.pub_clock.publish(self._clock_msg)
 
-        o = self._odom
-        stamps.to_msg(t, o.header.stamp)
-        pose = o.pose.pose
-        pose.position.x, pose.position.y = out.x, out.y
-        q = pose.orientation
-        q.x, q.y, q.z, q.w = yaw_to_quaternion(out.theta)
-        tw = o.twist.twist
-        tw.linear.x, tw.linear.y, tw.angular.z = out.v_forward, out.v_left, out.omega
-        self.pub_odom.publish(o)
+        # serialized directly (same CDR as the message; see ssm_common.odom_cdr): ~15 us less
+        qx, qy, qz, qw = yaw_to_quaternion(out.theta)
+        self.pub_odom.publish(self._odom.pack(t, out.x, out.y, qx, qy, qz, qw,
+                                              out.v_forward, out.v_left, out.omega))
 
         j = self._joints
         stamps.to_msg(t, j.header.stamp)
