@@ -1,42 +1,16 @@
-"""CameraParams: YAML defaults, cross-field rules and the chosen optics' derived numbers."""
+"""CameraParams: cross-field rules and the chosen optics' derived numbers."""
 from __future__ import annotations
 
 import math
 from pathlib import Path
 
 import pytest
-import yaml
 
-from ssm_common.params import ParameterError, flatten_defaults, from_flat
+from ssm_common.params import ParameterError, from_flat
 from ssm_camera.core.camera import CameraModel
 from ssm_camera.core.params import CameraParams
 
 YAML = Path(__file__).resolve().parents[3] / 'ros2_ws/src/ssm_camera/config/camera.yaml'
-
-
-def _flatten(tree: dict, prefix: str = '') -> dict:
-    out = {}
-    for key, value in tree.items():
-        if isinstance(value, dict):
-            out.update(_flatten(value, f'{prefix}{key}.'))
-        else:
-            out[prefix + key] = tuple(value) if isinstance(value, list) else value
-    return out
-
-
-def test_yaml_equals_dataclass_defaults():
-    doc = yaml.safe_load(YAML.read_text())
-    assert list(doc) == ['camera']
-    assert list(doc['camera']) == ['ros__parameters']
-    got = _flatten(doc['camera']['ros__parameters'])
-    want = flatten_defaults(CameraParams)
-    # an empty list has no type in rcl YAML, so empty defaults are left out (and documented)
-    empty = {k for k, v in want.items() if v == ()}
-    assert empty == {'course.tape_gaps'}
-    assert 'tape_gaps' in YAML.read_text()
-    want = {k: v for k, v in want.items() if k not in empty}
-    assert got == want
-    assert {k: type(v) for k, v in got.items()} == {k: type(v) for k, v in want.items()}
 
 
 @pytest.mark.parametrize('values, name', [

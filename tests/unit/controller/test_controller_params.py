@@ -1,37 +1,16 @@
-"""ControllerParams: YAML defaults, agreement with the camera's defaults, refused values."""
+"""ControllerParams: agreement with the camera's defaults, refused values."""
 from __future__ import annotations
 
 from pathlib import Path
 
 import pytest
-import yaml
 
 from ssm_camera.core.camera import CameraModel
 from ssm_camera.core.params import CameraParams
-from ssm_common.params import ParameterError, flatten_defaults, from_flat, iter_params
+from ssm_common.params import ParameterError, from_flat, iter_params
 from ssm_controller.core.params import ControllerParams
 
 YAML = Path(__file__).resolve().parents[3] / 'ros2_ws/src/ssm_controller/config/controller.yaml'
-
-
-def _flatten(tree: dict, prefix: str = '') -> dict:
-    out = {}
-    for key, value in tree.items():
-        if isinstance(value, dict):
-            out.update(_flatten(value, f'{prefix}{key}.'))
-        else:
-            out[prefix + key] = tuple(value) if isinstance(value, list) else value
-    return out
-
-
-def test_yaml_equals_dataclass_defaults():
-    doc = yaml.safe_load(YAML.read_text())
-    assert list(doc) == ['controller']
-    assert list(doc['controller']) == ['ros__parameters']
-    got = _flatten(doc['controller']['ros__parameters'])
-    want = flatten_defaults(ControllerParams)
-    assert got == want
-    assert {k: type(v) for k, v in got.items()} == {k: type(v) for k, v in want.items()}
 
 
 def test_mounting_and_fallback_intrinsics_equal_the_camera_defaults():

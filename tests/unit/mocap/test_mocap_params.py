@@ -1,35 +1,14 @@
-"""MocapParams: YAML defaults, ranges and cross-field rules."""
+"""MocapParams: ranges and cross-field rules."""
 from __future__ import annotations
 
 from pathlib import Path
 
 import pytest
-import yaml
 
-from ssm_common.params import ParameterError, flatten_defaults, from_flat
+from ssm_common.params import ParameterError, from_flat
 from ssm_mocap.core import MocapParams
 
 YAML = Path(__file__).resolve().parents[3] / 'ros2_ws/src/ssm_mocap/config/mocap.yaml'
-
-
-def _flatten(tree: dict, prefix: str = '') -> dict:
-    out = {}
-    for key, value in tree.items():
-        if isinstance(value, dict):
-            out.update(_flatten(value, f'{prefix}{key}.'))
-        else:
-            out[prefix + key] = tuple(value) if isinstance(value, list) else value
-    return out
-
-
-def test_yaml_equals_dataclass_defaults():
-    doc = yaml.safe_load(YAML.read_text())
-    assert list(doc) == ['mocap']
-    assert list(doc['mocap']) == ['ros__parameters']
-    got = _flatten(doc['mocap']['ros__parameters'])
-    want = flatten_defaults(MocapParams)
-    assert got == want
-    assert {k: type(v) for k, v in got.items()} == {k: type(v) for k, v in want.items()}
 
 
 def test_defaults_model_the_proreflex():

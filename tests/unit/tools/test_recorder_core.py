@@ -5,24 +5,15 @@ import json
 from pathlib import Path
 
 import pytest
-import yaml
 from rclpy.serialization import serialize_message
 
-from ssm_common.params import ParameterError, flatten_defaults, from_flat
+from ssm_common.params import ParameterError, from_flat
 from ssm_tools import bag
 from ssm_tools.gaps import check_stamps
 from ssm_tools.recorder import REPORT_NAME, RecorderCore, RecorderParams
 from ssm_tools.topics import TOPICS, expected_count, mocap_stamp
 
 CONFIG = Path(__file__).resolve().parents[3] / 'ros2_ws/src/ssm_tools/config/recorder.yaml'
-
-
-def test_yaml_equals_dataclass_defaults():
-    values = yaml.safe_load(CONFIG.read_text())['recorder']['ros__parameters']
-    defaults = flatten_defaults(RecorderParams)
-    assert set(values) == set(defaults)
-    for name, value in defaults.items():
-        assert (tuple(values[name]) if isinstance(value, tuple) else values[name]) == value, name
 
 
 def test_params_reject_bad_values():

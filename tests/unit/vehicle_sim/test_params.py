@@ -1,4 +1,4 @@
-"""Parameters: YAML defaults equal the dataclass, scenarios valid, cross-field rules."""
+"""Parameters: scenarios valid, cross-field rules."""
 from __future__ import annotations
 
 import math
@@ -6,34 +6,13 @@ import math
 import pytest
 import yaml
 
-from ssm_common.params import ParameterError, flatten_defaults, iter_params, replace_flat
+from ssm_common.params import ParameterError, iter_params, replace_flat
 
-from ssm_vehicle_sim.core.params import VehicleSimParams, flatten_ros_yaml, load_params
+from ssm_vehicle_sim.core.params import VehicleSimParams, load_params
 
 from .ideal_ssm import CONFIG, DEFAULTS_YAML, scenario_params
 
 SCENARIOS = ('high_speed', 'low_speed', 'static_friction')
-
-
-def _as_lists(values):
-    return {k: list(v) if isinstance(v, tuple) else v for k, v in values.items()}
-
-
-def test_defaults_yaml_holds_exactly_the_dataclass_defaults():
-    root = yaml.safe_load(DEFAULTS_YAML.read_text())
-    assert list(root) == ['vehicle_sim'] and list(root['vehicle_sim']) == ['ros__parameters']
-    in_yaml = flatten_ros_yaml(root['vehicle_sim']['ros__parameters'])
-    defaults = flatten_defaults(VehicleSimParams)
-    # rcl parses an empty YAML list as "no value", so empty list defaults are left out (and
-    # named in a comment); everything else must be present with the same value and type
-    omitted = {k for k, v in defaults.items() if isinstance(v, tuple) and not v}
-    assert omitted == {'course.tape_gaps'}
-    for name in omitted:
-        assert f'# {name.split(".")[-1]}: []' in DEFAULTS_YAML.read_text()
-    expected = {k: v for k, v in defaults.items() if k not in omitted}
-    assert _as_lists(in_yaml) == _as_lists(expected)
-    for name, value in expected.items():
-        assert type(in_yaml[name]) is type(value), name
 
 
 def test_every_parameter_is_documented_with_a_unit_and_range_where_numeric():

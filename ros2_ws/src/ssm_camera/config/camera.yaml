@@ -21,5 +21,4 @@ camera:
       start_x: -0.5         # [m]
       start_y: -0.5         # [m]
       tape_width: 0.02      # [m]
-      # tape_gaps: []   covered stretches of tape [s_start, s_end, ...] of progress [m]
-      #   (left out: rcl gives an empty YAML list no type; the default is empty)
+      tape_gaps: []   # covered stretches of tape [s_start, s_end, ...] of progress [m] (dynamic on the camera)

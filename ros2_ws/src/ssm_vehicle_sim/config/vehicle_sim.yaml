@@ -83,5 +83,4 @@ vehicle_sim:
       start_x: -0.5   # x of the start point A (left end of the bottom straight) [m]
       start_y: -0.5   # y of the start point A [m]
       tape_width: 0.02   # width of the white tape [m]
-      # tape_gaps: []   covered stretches of tape as progress pairs [s0_start, s0_end, s1_start, s1_end, ...] [m].
-      #   (left out: rcl gives an empty YAML list no type, so the node would refuse it; the default is empty)
+      tape_gaps: []   # covered stretches of tape as progress pairs [s0_start, s0_end, s1_start, s1_end, ...] [m]. (dynamic on the camera)
