@@ -15,9 +15,10 @@ import pytest
 pytestmark = pytest.mark.e2e
 
 FIGURES = {
-    'lockstep': ('rtf', 'wall_s', 'launcher_wall_s', 'frames_missing', 'messages_missing',
+    'lockstep': ('rtf', 'wall_s', 'launcher_wall_s', 'frames_missing', 'messages_missing', 'cpu_per_sim_s',
                  'cpu_s.total', 'cpu_s.vehicle_sim', 'cpu_s.camera', 'cpu_s.controller',
                  'cpu_s.mocap', 'cpu_s.recorder'),
+    'compose': ('rtf', 'wall_s', 'frames_missing', 'messages_missing', 'cpu_s.graph', 'cpu_per_sim_s'),
     'realtime': ('camera_rate_hz', 'late_frames', 'lost_frames', 'worst_lag_ms',
                  'share_steps_over_2ms_pct', 'cpu_s.total'),
     'components': ('render_us_per_frame', 'detect_us_per_frame', 'plant_us_per_sim_ms',

@@ -11,7 +11,9 @@ Sections (each figure is the median of ``--repeat`` runs, with min and max):
   analysis) for ``--duration`` sim seconds: real-time factor (sim s / wall s from "graph
   ready" to the last step, as the plant measures it), wall time, CPU per process, frames
   and messages missing from the bag;
-* ``realtime``: the same in ``--realtime`` mode: camera rate, late and lost frames, worst
+* ``compose``: the same lockstep run with ``./scripts/run --compose`` (every node in one
+  process), in the same repetition so that the two can be compared as a ratio;
+* ``realtime``: the lockstep section's graph in ``--realtime`` mode: camera rate, late and lost frames, worst
   step lag, share of steps more than 2 ms behind the wall clock;
 * ``components``: in-process render / detect us per frame, plant us per sim ms, recorder
   messages/s and MB/s;
@@ -39,6 +41,9 @@ TARGETS = {
     ('lockstep', 'rtf'): ('>=', 1.5, 'RTF >= 1.5'),
     ('lockstep', 'frames_missing'): ('==', 0, 'zero frames dropped'),
     ('lockstep', 'messages_missing'): ('==', 0, 'zero messages dropped'),
+    ('compose', 'rtf'): ('>=', 1.5, 'RTF >= 1.5'),
+    ('compose', 'frames_missing'): ('==', 0, 'zero frames dropped'),
+    ('compose', 'messages_missing'): ('==', 0, 'zero messages dropped'),
     ('realtime', 'camera_rate_hz'): ('>=', 999.0, 'mean camera rate >= 999 Hz'),
     ('realtime', 'lost_frames'): ('==', 0, 'zero frames missing from the bag'),
     ('realtime', 'share_steps_over_2ms_pct'): ('<', 1.0, '< 1 % of steps > 2 ms behind'),
@@ -47,6 +52,7 @@ TARGETS = {
 #: figures where a larger value is better (for the --compare wording)
 HIGHER_IS_BETTER = ('rtf', 'rtf_cpu', 'camera_rate_hz', 'recorder_msgs_per_s', 'recorder_mb_per_s')
 MOVE = 0.10
+SECTIONS = ('lockstep', 'compose', 'realtime', 'components', 'headless')
 
 
 def machine() -> dict:
@@ -145,9 +151,10 @@ def parse_args(argv):
     ap.add_argument('--out', help='output folder (default runs/bench-<timestamp>/)')
     ap.add_argument('--json', help='where to write bench.json (default OUT/bench.json)')
     ap.add_argument('--compare', metavar='OLD.json', help='say which figures moved by > 10 %%')
-    ap.add_argument('--only', action='append', choices=('lockstep', 'realtime', 'components', 'headless'),
+    ap.add_argument('--only', action='append', choices=SECTIONS,
                     help='run only these sections (repeatable)')
-    ap.add_argument('--compose', action='store_true', help='graph runs with ./scripts/run --compose')
+    ap.add_argument('--realtime-compose', action='store_true',
+                    help='the realtime section runs with ./scripts/run --compose')
     ap.add_argument('--launch-arg', action='append', default=[], metavar='ARG',
                     help='extra launcher argument for the graph runs (repeatable)')
     args = ap.parse_args(argv)
@@ -160,11 +167,11 @@ def parse_args(argv):
 def run(args) -> dict:
     out = Path(args.out or Path('runs') / f'bench-{datetime.now():%Y%m%d-%H%M%S}').resolve()
     out.mkdir(parents=True, exist_ok=True)
-    sections = args.only or ['lockstep', 'realtime', 'components', 'headless']
+    sections = [s for s in SECTIONS if s in (args.only or SECTIONS)]
     rt_dur = args.realtime_duration or args.duration
     samples: dict[str, list[dict]] = {s: [] for s in sections}
     raw: dict[str, list[dict]] = {s: [] for s in sections}
-    launch = dict(scenario=args.scenario, seed=args.seed, compose=args.compose, extra=args.launch_arg)
+    launch = dict(scenario=args.scenario, seed=args.seed, extra=args.launch_arg)
     t0 = time.monotonic()
     for i in range(args.repeat):
         if 'lockstep' in sections:
@@ -173,8 +180,15 @@ def run(args) -> dict:
             _log(f'lockstep {i + 1}/{args.repeat}: exit {r["exit_code"]}, RTF {r.get("rtf")}')
             if r['exit_code'] == 0:
                 samples['lockstep'].append(bench_graph.graph_figures(r))
+        if 'compose' in sections:
+            r = bench_graph.run_graph(out / f'compose-{i}', args.duration, **{**launch, 'compose': True})
+            raw['compose'].append(r)
+            _log(f'compose {i + 1}/{args.repeat}: exit {r["exit_code"]}, RTF {r.get("rtf")}')
+            if r['exit_code'] == 0:
+                samples['compose'].append(bench_graph.graph_figures(r))
         if 'realtime' in sections:
-            r = bench_graph.run_graph(out / f'realtime-{i}', rt_dur, realtime=True, **launch)
+            r = bench_graph.run_graph(out / f'realtime-{i}', rt_dur, realtime=True,
+                                      compose=args.realtime_compose, **launch)
             raw['realtime'].append(r)
             _log(f'realtime {i + 1}/{args.repeat}: exit {r["exit_code"]}, late {r.get("late_steps")}, '
                  f'missing {r.get("missing_frames")}')
@@ -189,7 +203,7 @@ def run(args) -> dict:
             _log(f'headless {i + 1}/{args.repeat}: {samples["headless"][-1]}')
     result = {'out': str(out), 'machine': machine(), 'command': ['scripts/bench'] + list(args.argv),
               'settings': {'repeat': args.repeat, 'duration': args.duration, 'realtime_duration': rt_dur,
-                           'scenario': args.scenario, 'seed': args.seed, 'compose': args.compose,
+                           'scenario': args.scenario, 'seed': args.seed, 'realtime_compose': args.realtime_compose,
                            'launch_args': args.launch_arg},
               'bench_wall_s': round(time.monotonic() - t0, 1),
               'figures': {s: summarise(v) for s, v in samples.items()},

@@ -133,6 +133,9 @@ def graph_figures(r: dict) -> dict[str, float]:
     for name, c in r['cpu_s'].items():
         fig[f'cpu_s.{name}'] = c
     fig['cpu_s.total'] = round(sum(r['cpu_s'].values()), 2)
+    sim = r.get('sim_s') or 0.0
+    # CPU seconds the graph needs per sim second: with P cores, RTF <= P / this
+    fig['cpu_per_sim_s'] = round(fig['cpu_s.total'] / sim, 3) if sim else -1.0
     return fig
 
 
