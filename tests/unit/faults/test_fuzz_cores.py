@@ -34,7 +34,8 @@ from ssm_vehicle_sim.core.plant import Plant
 from ssm_vehicle_sim.core.schedule import CommandSchedule
 from ssm_vehicle_sim.node import command_from_msg
 
-FUZZ = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+FUZZ = settings(max_examples=150, deadline=None, derandomize=True,  # reproducible in CI
+                suppress_health_check=[HealthCheck.too_slow])
 
 nasty_floats = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True),

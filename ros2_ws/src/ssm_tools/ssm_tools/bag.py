@@ -34,7 +34,14 @@ from ssm_tools.errors import (BagCorruptError, BagError, BagNotFoundError, BagTr
 
 MAGIC = b'\x89MCAP0\r\n'
 FOOTER_LEN = 1 + 8 + 8 + 8 + 4  # opcode, length, summary_start, summary_offset_start, crc
-_DECODE_ERRORS = (McapError, struct.error, ValueError, EOFError, IndexError, KeyError)
+# MemoryError: a corrupt length field inside a chunk makes the mcap reader ask for gigabytes
+_DECODE_ERRORS: tuple[type[BaseException], ...] = (McapError, struct.error, ValueError, EOFError,
+                                                   IndexError, KeyError, MemoryError)
+try:  # a damaged zstd chunk fails in the decompressor, with its own exception type
+    from zstandard import ZstdError
+    _DECODE_ERRORS += (ZstdError,)
+except ImportError:  # pragma: no cover - zstandard comes with mcap's extras
+    pass
 
 
 def find_mcap(bag_dir: Path) -> Path:
