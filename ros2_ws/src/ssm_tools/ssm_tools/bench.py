@@ -19,7 +19,8 @@ Sections (each figure is the median of ``--repeat`` runs, with min and max):
   messages/s and MB/s;
 * ``headless``: real-time factor of the core loop without ROS (``ssm_tools.headless``).
 
-Targets are reported (PASS / FAIL column), never asserted; exit code 0 unless a run could
+Targets are reported (PASS / FAIL column, on the median; counts that must be zero on the
+worst repetition), never asserted; exit code 0 unless a run could
 not be made at all. The machine is shared and noisy: the load average is recorded.
 """
 from __future__ import annotations
@@ -85,11 +86,17 @@ def summarise(samples: list[dict]) -> dict:
     return out
 
 
-def verdict(section: str, figure: str, value: float) -> str:
+#: counts that must be zero in every run: judged on the worst repetition, not the median
+WORST_CASE = ('frames_missing', 'messages_missing', 'lost_frames')
+
+
+def verdict(section: str, figure: str, summary: dict) -> str:
+    """PASS / FAIL of a figure's summary against its target ('' when it has none)."""
     t = TARGETS.get((section, figure))
     if t is None:
         return ''
     op, thr, _ = t
+    value = summary['max'] if figure in WORST_CASE else summary['median']
     ok = {'>=': value >= thr, '==': value == thr, '<': value < thr}[op]
     return 'PASS' if ok else 'FAIL'
 
@@ -101,7 +108,7 @@ def table(result: dict) -> str:
         for fig, s in figs.items():
             t = TARGETS.get((section, fig))
             rows.append((section, fig, _fmt(s['median']), _fmt(s['min']), _fmt(s['max']),
-                         t[2] if t else '', verdict(section, fig, s['median'])))
+                         t[2] if t else '', verdict(section, fig, s)))
     widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
     return '\n'.join('  '.join(c.ljust(w) if i < 2 or i > 4 else c.rjust(w)
                                for i, (c, w) in enumerate(zip(r, widths))).rstrip() for r in rows)
@@ -173,6 +180,7 @@ def run(args) -> dict:
     raw: dict[str, list[dict]] = {s: [] for s in sections}
     launch = dict(scenario=args.scenario, seed=args.seed, extra=args.launch_arg)
     t0 = time.monotonic()
+    load_start = list(os.getloadavg())
     for i in range(args.repeat):
         if 'lockstep' in sections:
             r = bench_graph.run_graph(out / f'lockstep-{i}', args.duration, **launch)
@@ -201,7 +209,7 @@ def run(args) -> dict:
         if 'headless' in sections:
             samples['headless'].append(bench_parts.headless_figures(args.scenario, args.duration, args.seed))
             _log(f'headless {i + 1}/{args.repeat}: {samples["headless"][-1]}')
-    result = {'out': str(out), 'machine': machine(), 'command': ['scripts/bench'] + list(args.argv),
+    result = {'out': str(out), 'machine': {**machine(), 'loadavg_start': load_start}, 'command': ['scripts/bench'] + list(args.argv),
               'settings': {'repeat': args.repeat, 'duration': args.duration, 'realtime_duration': rt_dur,
                            'scenario': args.scenario, 'seed': args.seed, 'realtime_compose': args.realtime_compose,
                            'launch_args': args.launch_arg},
@@ -209,10 +217,14 @@ def run(args) -> dict:
               'figures': {s: summarise(v) for s, v in samples.items()},
               'runs': raw, 'failed_runs': {s: sum(1 for r in v if r.get('exit_code', 0) != 0)
                                             for s, v in raw.items() if v}}
-    result['targets'] = {f'{s}.{f}': {'target': t[2], 'median': result['figures'].get(s, {}).get(f, {}).get('median'),
-                                      'verdict': verdict(s, f, result['figures'][s][f]['median'])
-                                      if f in result['figures'].get(s, {}) else 'not measured'}
-                         for (s, f), t in TARGETS.items() if s in sections}
+    result['targets'] = {}
+    for (s, f), t in TARGETS.items():
+        if s in sections:
+            summary = result['figures'].get(s, {}).get(f)
+            result['targets'][f'{s}.{f}'] = {
+                'target': t[2], 'median': summary and summary['median'],
+                'worst_run_judged': f in WORST_CASE,
+                'verdict': verdict(s, f, summary) if summary else 'not measured'}
     return result
 
 
@@ -232,7 +244,8 @@ def main(argv: list[str] | None = None) -> int:
     out_json.parent.mkdir(parents=True, exist_ok=True)
     out_json.write_text(json.dumps(result, indent=1))
     m = result['machine']
-    print(f'machine: {m["nproc"]} x {m["cpu_model"]}, load {m["loadavg"][0]:.2f}, {m["date"]}')
+    print(f'machine: {m["nproc"]} x {m["cpu_model"]}, load {m["loadavg_start"][0]:.2f} at start, '
+          f'{m["loadavg"][0]:.2f} at end, {m["date"]}')
     print(table(result))
     if 'compare' in result:
         moved = result['compare']['moved']
