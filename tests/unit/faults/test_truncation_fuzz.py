@@ -86,11 +86,10 @@ def test_overwritten_bytes_are_refused_repaired_or_harmless(source, tmp_path, fr
     d = _damaged(tmp_path / 'flip', damaged, src, True)
     outcome = _check_outcome(d, original)
     if outcome == 'intact':
-        # the junk landed where nothing checks it (a message payload without CRC, padding):
-        # the bag still opens and reads without an exception other than BagError
-        try:
-            for topic in bag.open_bag(d).topics():
-                for _ in bag.open_bag(d).read(topic):
-                    pass
-        except BagError:
-            pass
+        # repair said "nothing to repair": then every message must read (a refusal that
+        # names the repair command while repair has nothing to do would be a dead end)
+        b = bag.open_bag(d)
+        assert b.verify() == sum(b.counts().values())
+        for topic in b.topics():
+            for _ in b.read_raw(topic):
+                pass

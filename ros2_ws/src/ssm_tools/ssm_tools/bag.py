@@ -36,7 +36,8 @@ MAGIC = b'\x89MCAP0\r\n'
 FOOTER_LEN = 1 + 8 + 8 + 8 + 4  # opcode, length, summary_start, summary_offset_start, crc
 # MemoryError: a corrupt length field inside a chunk makes the mcap reader ask for gigabytes
 _DECODE_ERRORS: tuple[type[BaseException], ...] = (McapError, struct.error, ValueError, EOFError,
-                                                   IndexError, KeyError, MemoryError)
+                                                   IndexError, KeyError, MemoryError,
+                                                   OverflowError)
 try:  # a damaged zstd chunk fails in the decompressor, with its own exception type
     from zstandard import ZstdError
     _DECODE_ERRORS += (ZstdError,)
@@ -171,6 +172,26 @@ class Bag:
         except ValueError as exc:
             raise BagCorruptError(f'{self.path}: a message of {topic} is not a valid {msgtype} '
                                   f'({exc})') from exc
+
+    def verify(self) -> int:
+        """Read every message (chunk CRCs checked); return how many there are.
+
+        Raises:
+            BagCorruptError: a chunk cannot be decoded, or fewer or more messages are readable
+                than the summary counts.
+        """
+        n = sum(1 for _ in self._iter(list(self._types)))
+        expected = sum(self._counts.values())
+        if n != expected:
+            raise BagCorruptError(f'{self.mcap_path}: {n} messages are readable but the summary '
+                                  f'counts {expected}; {repair_hint(self.path)}')
+        for topic in self._types:  # per topic the reader seeks through the message indexes
+            got = sum(1 for _ in self._iter([topic]))
+            if got != self._counts[topic]:
+                raise BagCorruptError(f'{self.mcap_path}: {got} messages of {topic} are readable '
+                                      f'but the summary counts {self._counts[topic]}; '
+                                      f'{repair_hint(self.path)}')
+        return n
 
     def read_raw(self, topic: str) -> Iterator[tuple[int, bytes]]:
         """Yield ``(t_ns, serialized CDR bytes)`` of ``topic`` in log-time order."""

@@ -76,10 +76,10 @@ class RepairReport:
 
 
 def diagnose(bag_dir: Path) -> str | None:
-    """What is wrong with the bag (one phrase), or None when it opens cleanly."""
+    """What is wrong with the bag (one phrase), or None when it opens and every message reads."""
     from ssm_tools.bag import open_bag
     try:
-        open_bag(bag_dir)
+        open_bag(bag_dir).verify()
     except BagError as exc:
         return f'{type(exc).__name__}: {str(exc).split(";")[0]}'
     return None
