@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import signal
 import sys
+import time
 import traceback
 
 import rclpy
@@ -40,6 +41,29 @@ def _factories():
     return {'vehicle_sim': VehicleSimNode, 'camera': CameraNode, 'controller': ControllerNode,
             'mocap': lambda context, stop: MocapNode(context=context, stop=stop),
             'recorder': recorder}
+
+
+def _finish_pending(ex, nodes, idle_s: float = 0.3, limit_s: float = 2.0) -> None:
+    """Stopped by a signal: the plant produces nothing more, the others finish what it sent.
+
+    As with separate processes (the launcher stops the plant first): the camera and the
+    controller answer the states already published, so the bag is complete up to the stop.
+    Spins until no callback ran for ``idle_s`` (at most ``limit_s``).
+    """
+    plant = [n for n in nodes if n.get_name() == 'vehicle_sim']
+    for n in plant:
+        ex.remove_node(n)
+    recorder = next((n for n in nodes if hasattr(n, 'core') and hasattr(n.core, 'counts')), None)
+
+    def activity() -> int:
+        return sum(recorder.core.counts.values()) if recorder is not None else 0
+    start = idle = time.monotonic()
+    seen = activity()
+    while time.monotonic() - start < limit_s and time.monotonic() - idle < idle_s:
+        ex.spin_once(timeout_sec=0.02)
+        now = activity()
+        if now != seen:
+            seen, idle = now, time.monotonic()
 
 
 def run(names: list[str], ros_args: list[str], executor: str = 'events') -> int:
@@ -78,8 +102,12 @@ def run(names: list[str], ros_args: list[str], executor: str = 'events') -> int:
             code = spin.EXIT_FAILURE
         elif stop.signal is not None:
             code = 128 + stop.signal
+            _finish_pending(ex, nodes)
         for node in nodes:
-            ex.remove_node(node)
+            try:
+                ex.remove_node(node)
+            except Exception:  # noqa: BLE001 - already removed (the plant, after a signal)
+                pass
         for node in reversed(nodes):  # plant first, recorder last (it drains)
             closer = getattr(node, 'close', None)
             if callable(closer):
