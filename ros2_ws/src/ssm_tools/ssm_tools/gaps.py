@@ -24,7 +24,7 @@ class GapCounter:
         last_ns: newest stamp [ns] (None before the first).
         missing: messages absent from holes in the grid between first and last.
         gaps: number of holes.
-        out_of_order: stamps equal to or older than the previous one.
+        out_of_order: stamps older than the previous one (or equal to it, on a grid).
         off_grid: stamps that are not on the grid.
         holes: the first few holes as ``(after_ns, before_ns)`` [ns].
     """
@@ -57,7 +57,8 @@ class GapCounter:
             if self.spec.grid != 'none' and self._index(t_ns) is None:
                 self.off_grid += 1
             return 0
-        if t_ns <= prev:
+        if t_ns < prev or (t_ns == prev and self.spec.grid != 'none'):
+            # a topic without a grid (unstamped, logged at the newest /clock) may repeat a stamp
             self.out_of_order += 1
             return 0
         self.last_ns = t_ns
