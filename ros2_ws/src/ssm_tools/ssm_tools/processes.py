@@ -97,6 +97,13 @@ def node_argv(spec: NodeSpec, param_files: Sequence[Path]) -> list[str]:
 _STOPPED_CODES = (0, -signal.SIGINT, -signal.SIGTERM, 128 + signal.SIGINT, 128 + signal.SIGTERM)
 
 
+#: wall time within which ``Graph.stop`` ends every node [s] (the issue asks for 5 s in all)
+STOP_BUDGET_S = 4.6
+#: fractions of the budget at which a node still running gets SIGTERM, then SIGKILL (the
+#: recorder's drain, up to its drain_timeout of 2 s after SIGINT, ends well before)
+TERM_AT, KILL_AT = 0.65, 0.9
+
+
 class Graph:
     """The set of node processes of one run."""
 
@@ -123,25 +130,36 @@ class Graph:
                 return n
         return None
 
-    def stop(self, first_signal: int = signal.SIGINT, grace: float = 4.0) -> dict[str, int | None]:
-        """Stop all nodes in order (plant, producers, recorder last) and return exit codes."""
+    def stop(self, first_signal: int = signal.SIGINT, budget: float = STOP_BUDGET_S) -> dict[str, int | None]:
+        """Stop all nodes within ``budget`` wall seconds and return their exit codes.
+
+        Order: the plant first (nothing new is produced; it gets a quarter of the budget),
+        then the other nodes, the recorder last (it drains what was already delivered).
+        Whatever still runs at ``TERM_AT`` of the budget gets SIGTERM, at ``KILL_AT`` SIGKILL,
+        so a stuck node can never hold the run beyond ``budget`` (plus the shared-memory
+        clean-up).
+        """
+        t0 = time.monotonic()
         order = sorted(self.nodes, key=lambda n: (n.name != PLANT, n.name == 'recorder'))
         for n in order:
             n.signal(first_signal)
             if n.name == PLANT:
-                n.wait(grace)
-        deadline = time.monotonic() + grace
-        for n in order:
-            if n.wait(max(0.1, deadline - time.monotonic())) is None:
-                n.signal(signal.SIGTERM)
-                if n.wait(1.0) is None:
-                    n.signal(signal.SIGKILL)
-                    n.wait(1.0)
+                n.wait(0.25 * budget)
+        for sig, at in ((signal.SIGTERM, TERM_AT), (signal.SIGKILL, KILL_AT)):
+            _wait_all(order, t0 + at * budget)
+            for n in order:
+                n.signal(sig)  # no-op for a node that has ended
+        _wait_all(order, t0 + budget)
         codes = {n.name: n.poll() for n in self.nodes}
         for n in self.nodes:
             n.close()
         clean_shared_memory()
         return codes
+
+
+def _wait_all(nodes: Sequence[NodeProcess], deadline: float) -> None:
+    for n in nodes:
+        n.wait(max(0.0, deadline - time.monotonic()))
 
 
 def fastdds_tool() -> str | None:
