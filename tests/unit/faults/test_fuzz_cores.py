@@ -230,3 +230,17 @@ def test_scenario_loading_raises_only_scenario_error(tmp_path_factory, lines):
         scn.check(s, nodes, {n.name: {} for n in nodes})
     except scn.ScenarioError as exc:
         assert str(path) in str(exc), exc  # names the file
+
+
+# --- hand-read odometry CDR (camera and mocap subscribe raw) ------------------------------------
+@FUZZ
+@given(data=st.one_of(st.binary(max_size=400),
+                      st.builds(lambda head, tail: b'\x00\x01\x00\x00' + head + tail,
+                                st.binary(min_size=8, max_size=8), st.binary(max_size=400))))
+def test_odometry_cdr_reading_raises_only_its_decode_error(data):
+    from ssm_common import odom_cdr
+    try:
+        t_ns, pose, twist = odom_cdr.read(data)
+    except odom_cdr.OdomDecodeError:
+        return
+    assert isinstance(t_ns, int) and len(pose) == 7 and len(twist) == 6
