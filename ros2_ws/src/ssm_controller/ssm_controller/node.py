@@ -91,7 +91,8 @@ class ControllerNode(Node):
         self.pub_state = self.create_publisher(String, '/ssm/controller/state', qos.latched())
         self._cmd = named_values.make(COMMAND_JOINTS)
         self._log = named_values.make(LOG_FIELDS)
-        self._publish_state(self.core.state)
+        # the first frame reports the first state; publishing one here as well would make the
+        # count in a bag depend on whether the recorder joined before or after it
         watch_params(self, lambda: self.params, self._apply_params)
 
     def _apply_params(self, new: ControllerParams) -> None:
