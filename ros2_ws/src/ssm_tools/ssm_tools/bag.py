@@ -17,6 +17,7 @@ listing the topics there are. Nothing here waits on anything: reads end or raise
 """
 from __future__ import annotations
 
+import errno
 import struct
 from pathlib import Path
 from typing import Any, Iterable, Iterator
@@ -164,6 +165,12 @@ class Bag:
                     yield channel.topic, message.log_time, message.data
         except _DECODE_ERRORS as exc:
             raise BagCorruptError(f'{self.mcap_path}: a chunk cannot be decoded ({exc}); '
+                                  f'{repair_hint(self.path)}') from exc
+        except OSError as exc:
+            if exc.errno != errno.EINVAL:
+                raise  # a real I/O error, not damage to the file's contents
+            # a corrupt index sends the reader to a negative file offset
+            raise BagCorruptError(f'{self.mcap_path}: the index points outside the file; '
                                   f'{repair_hint(self.path)}') from exc
 
     def _decode(self, data: bytes, msgtype: str, topic: str) -> Any:
