@@ -13,7 +13,7 @@ import time
 
 import pytest
 
-from graph_runner import node_pid, start_launcher, wait_for_file_growth
+from graph_runner import next_bag_file, node_pid, start_launcher, wait_for_file_growth
 from ssm_tools.bag import open_bag
 
 pytestmark = pytest.mark.e2e
@@ -23,22 +23,12 @@ ONE_KHZ = ('/clock', '/ssm/vehicle/odom', '/ssm/vehicle/joint_states', '/ssm/veh
            '/ssm/camera/image_raw', '/ssm/controller/command')
 
 
-def _bag_file(out):
-    bag = out / 'bag'
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline:
-        files = list(bag.glob('*.mcap')) if bag.exists() else []
-        if files:
-            return files[0]
-        time.sleep(0.1)
-    raise TimeoutError(f'no .mcap appeared in {bag}')
-
 
 def _start_full_rate(out):
     """A long lockstep run, returned once the bag is growing (the graph is at full rate)."""
     proc = start_launcher(['--scenario', 'high_speed', '--duration', '120', '--out', str(out)])
     try:
-        wait_for_file_growth(_bag_file(out), 2_000_000)
+        wait_for_file_growth(next_bag_file(out), 2_000_000)
     except BaseException:
         proc.kill()
         proc.communicate()

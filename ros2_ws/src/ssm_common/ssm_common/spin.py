@@ -75,9 +75,24 @@ def run(make_node: Callable[[object, StopFlag], Node], *, name: str,
     ``sys.exit(run(...))``. With ``signal_exit`` a stop by SIGINT / SIGTERM returns
     128 + the signal number instead of 0 (see the module docstring).
     """
+    kind = (lambda nodes: executor(nodes[0])) if callable(executor) else executor
+    return run_nodes(lambda context, stop: [make_node(context, stop)], name=name,
+                     args=list(sys.argv if args is None else args), executor=kind,
+                     signal_exit=signal_exit)
+
+
+def run_nodes(make_nodes: Callable[[object, StopFlag], list[Node]], *, name: str,
+              args: Sequence[str], executor: str | Callable[[list[Node]], str] = 'events',
+              signal_exit: bool = False,
+              on_signal_stop: Callable[[Executor, list[Node]], None] | None = None) -> int:
+    """``run`` for one or more nodes sharing one context and one executor.
+
+    ``on_signal_stop(executor, nodes)`` runs when a signal stopped the spin, before the nodes
+    are closed (``ssm_tools.compose`` lets the others finish what the plant sent). Nodes are
+    closed (their ``close()``, if any) in reverse order of creation, then destroyed.
+    """
     context = rclpy.Context()
-    rclpy.init(args=list(sys.argv if args is None else args), context=context,
-               signal_handler_options=SignalHandlerOptions.NO)
+    rclpy.init(args=list(args), context=context, signal_handler_options=SignalHandlerOptions.NO)
     stop = StopFlag()
 
     def on_signal(signum, _frame):
@@ -85,27 +100,31 @@ def run(make_node: Callable[[object, StopFlag], Node], *, name: str,
         stop.event.set()
 
     old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
-    node = None
+    nodes: list[Node] = []
     code = EXIT_OK
     try:
         try:
-            node = make_node(context, stop)
+            nodes = list(make_nodes(context, stop))
         except ParameterError as exc:
             print(f'[{name}] parameter error: {exc}', file=sys.stderr, flush=True)
             return EXIT_BAD_PARAMETERS
-        kind = executor(node) if callable(executor) else executor
-        ex = make_executor(kind, context)
-        ex.add_node(node)
+        ex = make_executor(executor(nodes) if callable(executor) else executor, context)
+        for node in nodes:
+            ex.add_node(node)
         while not stop.event.is_set() and context.ok():
             ex.spin_once(timeout_sec=0.1)
         if stop.failure is not None:
             print(f'[{name}] error: {stop.failure}', file=sys.stderr, flush=True)
             code = EXIT_FAILURE
-        elif signal_exit and stop.signal is not None:
-            code = 128 + stop.signal
-        closer = getattr(node, 'close', None)
-        if callable(closer):
-            closer()
+        elif stop.signal is not None:
+            if signal_exit:
+                code = 128 + stop.signal
+            if on_signal_stop is not None:
+                on_signal_stop(ex, nodes)
+        for node in reversed(nodes):
+            closer = getattr(node, 'close', None)
+            if callable(closer):
+                closer()
     except NodeFailure as exc:
         print(f'[{name}] error: {exc}', file=sys.stderr, flush=True)
         code = EXIT_FAILURE
@@ -116,7 +135,7 @@ def run(make_node: Callable[[object, StopFlag], Node], *, name: str,
     finally:
         for s, h in old.items():
             signal.signal(s, h)
-        if node is not None:
+        for node in nodes:
             try:
                 node.destroy_node()
             except Exception:  # noqa: BLE001 - shutting down anyway

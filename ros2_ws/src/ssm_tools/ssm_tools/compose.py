@@ -13,16 +13,10 @@ its own section of the parameter files); a failure of one ends them all. Exit co
 from __future__ import annotations
 
 import argparse
-import signal
 import sys
 import time
-import traceback
-
-import rclpy
-from rclpy.signals import SignalHandlerOptions
 
 from ssm_common import spin
-from ssm_common.params import ParameterError
 
 
 def _factories():
@@ -72,63 +66,13 @@ def run(names: list[str], ros_args: list[str], executor: str = 'events') -> int:
     if unknown:
         print(f'[compose] unknown node(s) {unknown}; known: {", ".join(factories)}', file=sys.stderr)
         return spin.EXIT_BAD_PARAMETERS
-    context = rclpy.Context()
-    rclpy.init(args=['compose'] + ros_args, context=context,
-               signal_handler_options=SignalHandlerOptions.NO)
-    stop = spin.StopFlag()
 
-    def on_signal(signum, _frame):
-        stop.signal = signum
-        stop.event.set()
+    def make_nodes(context, stop):
+        # the plant last: it starts sim time once it sees the others (and is closed first)
+        return [factories[name](context, stop) for name in sorted(names, key=lambda n: n == 'vehicle_sim')]
 
-    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
-    nodes = []
-    code = spin.EXIT_OK
-    try:
-        try:
-            # the plant last: it starts sim time once it sees the others
-            for name in sorted(names, key=lambda n: n == 'vehicle_sim'):
-                nodes.append(factories[name](context, stop))
-        except ParameterError as exc:
-            print(f'[compose] parameter error: {exc}', file=sys.stderr, flush=True)
-            return spin.EXIT_BAD_PARAMETERS
-        ex = spin.make_executor(executor, context)
-        for node in nodes:
-            ex.add_node(node)
-        while not stop.event.is_set() and context.ok():
-            ex.spin_once(timeout_sec=0.1)
-        if stop.failure is not None:
-            print(f'[compose] error: {stop.failure}', file=sys.stderr, flush=True)
-            code = spin.EXIT_FAILURE
-        elif stop.signal is not None:
-            code = 128 + stop.signal
-            _finish_pending(ex, nodes)
-        for node in nodes:
-            try:
-                ex.remove_node(node)
-            except Exception:  # noqa: BLE001 - already removed (the plant, after a signal)
-                pass
-        for node in reversed(nodes):  # plant first, recorder last (it drains)
-            closer = getattr(node, 'close', None)
-            if callable(closer):
-                closer()
-    except spin.NodeFailure as exc:
-        print(f'[compose] error: {exc}', file=sys.stderr, flush=True)
-        code = spin.EXIT_FAILURE
-    except Exception:  # noqa: BLE001 - last line of defence
-        traceback.print_exc()
-        print('[compose] error: unexpected exception (traceback above)', file=sys.stderr, flush=True)
-        code = spin.EXIT_FAILURE
-    finally:
-        for s, h in old.items():
-            signal.signal(s, h)
-        for node in nodes:
-            try:
-                node.destroy_node()
-            except Exception:  # noqa: BLE001 - shutting down anyway
-                pass
-        rclpy.try_shutdown(context=context)
-    return code
+    return spin.run_nodes(make_nodes, name='compose', args=['compose'] + ros_args,
+                          executor=executor, signal_exit=True, on_signal_stop=_finish_pending)
 
 
 def main(argv: list[str] | None = None) -> int:

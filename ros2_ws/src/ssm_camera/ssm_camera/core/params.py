@@ -11,7 +11,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from ssm_common.params import ParameterError, param
-from ssm_vehicle_sim.core.errors import CourseError
 from ssm_vehicle_sim.core.params import CourseParams
 
 IMAGE_SIZE = 128
@@ -52,17 +51,10 @@ class CameraParams:
         self.check()
 
     def check(self) -> None:
-        """Cross-field rules: white tape on a darker floor; a buildable course (gaps in pairs)."""
+        """Cross-field rule: white tape on a darker floor (the course checks itself)."""
         if self.tape_level <= self.background_level:
             raise ParameterError(f'tape_level ({self.tape_level}) must be brighter than '
                                  f'background_level ({self.background_level}): white tape on black')
-        if len(self.course.tape_gaps) % 2:
-            raise ParameterError(f'course.tape_gaps: needs pairs [s_start, s_end, ...]; got '
-                                 f'{len(self.course.tape_gaps)} numbers')
-        try:
-            self.course.build()
-        except CourseError as exc:
-            raise ParameterError(f'course: {exc}') from None
 
     @property
     def sensor_effects_on(self) -> bool:

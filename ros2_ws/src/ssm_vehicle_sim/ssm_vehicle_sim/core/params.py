@@ -216,6 +216,25 @@ class CourseParams:
                                          'accepts changes while it runs (cover / uncover the tape)',
                                          unit='m', dynamic=True)
 
+    def __post_init__(self) -> None:
+        self.check()
+
+    def check(self) -> None:
+        """Gaps in pairs, ordered, non-overlapping, inside one lap (raises ParameterError)."""
+        gaps = self.tape_gaps
+        if len(gaps) % 2:
+            raise ParameterError(f'course.tape_gaps: needs an even number of values (start, end pairs), '
+                                 f'got {len(gaps)}')
+        pairs = self.gap_pairs()
+        for (a0, b0), (a1, _) in zip(pairs, pairs[1:]):
+            if a1 < b0:
+                raise ParameterError(f'course.tape_gaps: gap ({a1}, ...) starts before the previous gap '
+                                     f'(..., {b0}) ends; list gaps in increasing, non-overlapping order')
+        try:
+            self.build()
+        except CourseError as exc:
+            raise ParameterError(f'course: {exc}') from None
+
     def gap_pairs(self) -> tuple[tuple[float, float], ...]:
         """``tape_gaps`` as ``((start, end), ...)`` [m]."""
         g = self.tape_gaps
@@ -258,19 +277,6 @@ class VehicleSimParams:
             if len(coeffs) != 5:
                 raise ParameterError(f'tyre.{name}: expected 5 coefficients (beta^4 .. beta^0), '
                                      f'got {len(coeffs)}')
-        gaps = self.course.tape_gaps
-        if len(gaps) % 2:
-            raise ParameterError(f'course.tape_gaps: needs an even number of values (start, end pairs), '
-                                 f'got {len(gaps)}')
-        pairs = self.course.gap_pairs()
-        for (a0, b0), (a1, _) in zip(pairs, pairs[1:]):
-            if a1 < b0:
-                raise ParameterError(f'course.tape_gaps: gap ({a1}, ...) starts before the previous gap '
-                                     f'(..., {b0}) ends; list gaps in increasing, non-overlapping order')
-        try:
-            self.course.build()
-        except CourseError as exc:
-            raise ParameterError(f'course: {exc}') from None
 
     # --- derived quantities -----------------------------------------------------------
     def top_speed(self, duty: float | None = None) -> float:
