@@ -217,6 +217,10 @@ def cmd_echo(g: Graph, args: argparse.Namespace) -> None:
         g.spin_for(args.spin_time, lambda: bool(g.node.get_publishers_info_by_topic(name)))
     else:
         name, type_name = g.resolve(args.topic, args.wait)
+        # the topic exists as soon as any endpoint is known; its QoS comes from the
+        # publishers, so give them the same time to be discovered (a latched topic seen
+        # first through its subscribers would otherwise be read volatile and never arrive)
+        g.spin_for(args.wait, lambda: bool(g.node.get_publishers_info_by_topic(name)))
     limit = 1 if args.once else args.count
     received = 0
     options = dict(truncate=None if args.full_length else args.truncate_length,
