@@ -20,6 +20,7 @@ TOPICS = ['/clock', '/ssm/vehicle/odom', '/ssm/vehicle/joint_states', '/ssm/vehi
 def test_echo_once_on_every_topic(tmp_path):
     out = tmp_path / 'echo'
     proc = start_launcher(['--scenario', 'low_speed', '--duration', '600', '--out', str(out)])
+    echoes: dict[str, subprocess.Popen] = {}
     try:
         wait_for_file_growth(next_bag_file(out), 500_000)
         echoes = {t: subprocess.Popen([sys.executable, '-m', 'ssm_tools.topic_tool', 'echo', t, '--once',
@@ -28,6 +29,9 @@ def test_echo_once_on_every_topic(tmp_path):
                                       env=dict(os.environ)) for t in TOPICS}
         results = {t: p.communicate(timeout=120) + (p.returncode,) for t, p in echoes.items()}
     finally:
+        for p in echoes.values():
+            if p.poll() is None:
+                p.kill()
         code, _, err = stop(proc)
     for topic, (stdout, stderr, rc) in results.items():
         assert rc == 0, (topic, stderr)
