@@ -4,6 +4,7 @@ from __future__ import annotations
 import json
 import os
 import signal
+import time
 
 import pytest
 
@@ -85,3 +86,34 @@ def test_sigint_closes_a_complete_bag(tmp_path):
     assert abs(counts['/ssm/camera/image_raw'] - n) <= 2
     assert abs(counts['/ssm/controller/command'] - n) <= 2
 
+
+
+def _node_processes(out) -> list[int]:
+    marker = str(out / 'launch_overrides.yaml').encode()
+    pids = []
+    for entry in os.listdir('/proc'):
+        if entry.isdigit():
+            try:
+                with open(f'/proc/{entry}/cmdline', 'rb') as fh:
+                    if marker in fh.read():
+                        pids.append(int(entry))
+            except OSError:
+                pass
+    return pids
+
+
+def test_a_killed_launcher_leaves_no_node_behind(tmp_path):
+    out = tmp_path / 'orphans'
+    proc = start_launcher(['--scenario', 'low_speed', '--duration', '120', '--out', str(out)])
+    try:
+        wait_for_file_growth(next_bag_file(out), 500_000)
+        assert len(_node_processes(out)) == 5
+        proc.kill()  # SIGKILL: the launcher cannot stop anything itself
+        proc.communicate(timeout=30)
+        deadline = time.monotonic() + 15
+        while _node_processes(out) and time.monotonic() < deadline:
+            time.sleep(0.2)
+        assert _node_processes(out) == []
+    finally:
+        for pid in _node_processes(out):
+            os.kill(pid, signal.SIGKILL)

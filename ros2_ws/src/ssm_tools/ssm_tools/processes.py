@@ -40,7 +40,8 @@ class NodeProcess:
     def start(self, env: dict[str, str]) -> None:
         self._log = open(self.log_path, 'wb')  # noqa: SIM115 - closed in close()
         self.proc = subprocess.Popen(self.argv, stdout=self._log, stderr=subprocess.STDOUT,
-                                     stdin=subprocess.DEVNULL, env=env, start_new_session=True)
+                                     stdin=subprocess.DEVNULL, env=env, start_new_session=True,
+                                     preexec_fn=_terminate_with_parent)
 
     def poll(self) -> int | None:
         return None if self.proc is None else self.proc.poll()
@@ -74,6 +75,21 @@ class NodeProcess:
         except OSError:
             return []
         return [line.decode(errors='replace').rstrip() for line in tail]
+
+
+def _terminate_with_parent() -> None:
+    """In the child, before exec: get SIGTERM when the launcher dies, however it dies.
+
+    The nodes run in their own sessions (so a Ctrl-C in the terminal reaches only the
+    launcher, which stops them in order); without this a SIGKILLed launcher would leave
+    them running. Linux only (prctl PR_SET_PDEATHSIG); elsewhere a no-op.
+    """
+    try:
+        import ctypes
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGTERM, 0, 0, 0)  # PR_SET_PDEATHSIG = 1
+    except (OSError, AttributeError):
+        pass
 
 
 def executable_path(spec: NodeSpec) -> str:
