@@ -61,6 +61,13 @@ def stop(proc: subprocess.Popen, sig: int = signal.SIGINT, timeout: float = 30.0
     return proc.returncode, out, err
 
 
+def ensure_stopped(proc: subprocess.Popen) -> None:
+    """Kill a launcher a test left running (after a failure) and reap it."""
+    if proc.poll() is None:
+        proc.kill()
+        proc.communicate()
+
+
 def next_bag_file(out):
     """Path of the run's .mcap (the recorder names it after the bag folder)."""
     bag = out / 'bag'

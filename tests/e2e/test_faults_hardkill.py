@@ -20,7 +20,7 @@ from pathlib import Path
 
 import pytest
 
-from graph_runner import node_pid, start_launcher, wait_for_file_growth
+from graph_runner import ensure_stopped, node_pid, start_launcher, wait_for_file_growth
 from ssm_tools.bag import open_bag
 
 pytestmark = pytest.mark.e2e
@@ -71,9 +71,7 @@ def killed_run(tmp_path_factory):
         _, stderr = proc.communicate(timeout=60)
         took = time.monotonic() - t_kill
     finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.communicate()
+        ensure_stopped(proc)
     created = (set(_fastdds_lock_files()) | during) - before
     return {'out': out, 'code': proc.returncode, 'stderr': stderr, 'took': took,
             'created': created, 'stale': _stale(created)}

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pytest
 
-from graph_runner import run_launcher, start_launcher
+from graph_runner import ensure_stopped, run_launcher, start_launcher
 from ssm_tools.bag import open_bag
 from ssm_tools.errors import BagTruncatedError
 
@@ -122,9 +122,7 @@ def test_disk_full_mid_run_stops_the_recorder_cleanly_and_the_launcher_names_it(
             _, stderr = proc.communicate(timeout=90)
             took = time.monotonic() - t_full
         finally:
-            if proc.poll() is None:
-                proc.kill()
-                proc.communicate()
+            ensure_stopped(proc)
         assert proc.returncode == 1, stderr
         assert 'node recorder ended with exit code 1' in stderr, stderr
         # the recorder says so in its log when the log still had room, the launcher when not

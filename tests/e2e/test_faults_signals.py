@@ -13,7 +13,7 @@ import time
 
 import pytest
 
-from graph_runner import next_bag_file, node_pid, start_launcher, wait_for_file_growth
+from graph_runner import ensure_stopped, next_bag_file, node_pid, start_launcher, wait_for_file_growth
 from ssm_tools.bag import open_bag
 
 pytestmark = pytest.mark.e2e
@@ -40,9 +40,7 @@ def _wait(proc, t_signal):
     try:
         stdout, stderr = proc.communicate(timeout=60)
     finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.communicate()
+        ensure_stopped(proc)
     return proc.returncode, time.monotonic() - t_signal, stdout, stderr
 
 

@@ -8,7 +8,8 @@ import time
 
 import pytest
 
-from graph_runner import next_bag_file, node_pid, run_launcher, start_launcher, stop, wait_for_file_growth
+from graph_runner import (ensure_stopped, next_bag_file, node_pid, run_launcher, start_launcher, stop,
+                          wait_for_file_growth)
 from ssm_tools.bag import open_bag
 
 pytestmark = pytest.mark.e2e
@@ -61,8 +62,7 @@ def test_killing_one_node_stops_the_rest_and_names_it(tmp_path):
         os.kill(pid, signal.SIGKILL)
         _stdout, stderr = proc.communicate(timeout=60)
     finally:
-        if proc.poll() is None:
-            proc.kill()
+        ensure_stopped(proc)
     assert proc.returncode == 1, stderr
     assert 'node camera ended' in stderr
     assert open_bag(out / 'bag').counts()['/ssm/vehicle/odom'] > 0  # the bag was closed cleanly
@@ -75,8 +75,7 @@ def test_sigint_closes_a_complete_bag(tmp_path):
         wait_for_file_growth(next_bag_file(out), 3_000_000)
         code, _, stderr = stop(proc, signal.SIGINT)
     finally:
-        if proc.poll() is None:
-            proc.kill()
+        ensure_stopped(proc)
     assert code == 130, stderr
     bag = open_bag(out / 'bag')
     counts = bag.counts()
