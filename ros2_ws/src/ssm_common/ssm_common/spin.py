@@ -67,18 +67,20 @@ def make_executor(kind: str, context) -> Executor:
 
 def run(make_node: Callable[[object, StopFlag], Node], *, name: str,
         args: Sequence[str] | None = None, executor: str | Callable[[Node], str] = 'events',
-        signal_exit: bool = False) -> int:
+        signal_exit: bool = False,
+        on_signal_stop: Callable[[Executor, list[Node]], None] | None = None) -> int:
     """Initialise rclpy, build the node with ``make_node(context, stop)``, spin until stopped.
 
     ``executor`` is a kind or a function of the built node returning the kind (so that it
     can be a node parameter). Returns the process exit code; ``main()`` functions do
     ``sys.exit(run(...))``. With ``signal_exit`` a stop by SIGINT / SIGTERM returns
-    128 + the signal number instead of 0 (see the module docstring).
+    128 + the signal number instead of 0 (see the module docstring); ``on_signal_stop`` as
+    in ``run_nodes``.
     """
     kind = (lambda nodes: executor(nodes[0])) if callable(executor) else executor
     return run_nodes(lambda context, stop: [make_node(context, stop)], name=name,
                      args=list(sys.argv if args is None else args), executor=kind,
-                     signal_exit=signal_exit)
+                     signal_exit=signal_exit, on_signal_stop=on_signal_stop)
 
 
 def run_nodes(make_nodes: Callable[[object, StopFlag], list[Node]], *, name: str,

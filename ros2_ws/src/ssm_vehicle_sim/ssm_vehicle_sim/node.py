@@ -40,6 +40,7 @@ COMMAND_TOPIC = '/ssm/controller/command'
 STATUS_CHANNELS = ('sim_time', 'lap', 'progress', 'speed', 'real_time_factor', 'late_commands',
                    'rejected_commands', 'friction_case')
 STATUS_PERIOD_STEPS = 100  # 10 Hz of sim time
+SIGNAL_DRAIN_S = 1.0  # stopped by a signal: longest wait for the followers to get the last step
 STATS_PREFIX = 'run stats: '  # followed by one JSON object (see run_stats)
 TYRE_CHANNELS = ('front_slip_angle', 'rear_slip_angle', 'front_lateral_force', 'rear_lateral_force',
                  'rear_friction_force', 'drive_force', 'front_axle_speed', 'rear_axle_speed',
@@ -209,6 +210,18 @@ class VehicleSimNode(Node):
             self._drain_timer.cancel()
             self._finish()
 
+    def drain_after_signal(self, executor) -> None:
+        """Stopped by a signal: step no more, and let the followers receive what was published.
+
+        Without this the last state's messages can die with the process's writers while
+        still in flight (a bag then holds /clock of the last step but not its odometry).
+        Waits at most ``SIGNAL_DRAIN_S``; with no followers it returns at once.
+        """
+        self.finished = True
+        deadline = time.monotonic() + SIGNAL_DRAIN_S
+        while not self.followers.reached(self.plant.t_ns) and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.02)
+
     def _finish(self) -> None:
         self.finished = True
         log = self.get_logger()
@@ -302,4 +315,5 @@ class VehicleSimNode(Node):
 def main(args=None) -> None:
     """Console script ``vehicle_sim``."""
     sys.exit(spin.run(VehicleSimNode, name='vehicle_sim', args=args, signal_exit=True,
-                      executor=lambda node: node.params.ros.executor))
+                      executor=lambda node: node.params.ros.executor,
+                      on_signal_stop=lambda executor, nodes: nodes[0].drain_after_signal(executor)))
