@@ -109,6 +109,7 @@ class VehicleSimNode(Node):
 
         self.started = False
         self.finished = False
+        self.halted = False  # stopped by a signal: no more steps, the run is not complete
         self._last_progress_wall = time.monotonic()
         self._rt_start_ns = 0
         self.rt_late_steps = 0
@@ -167,7 +168,7 @@ class VehicleSimNode(Node):
     # --- stepping ---------------------------------------------------------------------
     def _advance(self) -> None:
         """Integrate as many steps as the commands and followers allow (lockstep)."""
-        while not self.finished:
+        while not (self.finished or self.halted):
             k = self.plant.k
             if self.total_steps and k >= self.total_steps - 1:
                 if self.schedule.has(self.total_steps - 1) and self.followers.reached(self.plant.t_ns):
@@ -183,7 +184,7 @@ class VehicleSimNode(Node):
         now = time.monotonic_ns() - self._rt_start_ns
         due = now // STEP_NS
         budget = 50  # catch up at most 50 steps per tick, then yield to the executor
-        while not self.finished and self.plant.k < due and budget:
+        while not (self.finished or self.halted) and self.plant.k < due and budget:
             k = self.plant.k
             if self.total_steps and k >= self.total_steps - 1:
                 self._rt_timer.cancel()
@@ -217,7 +218,7 @@ class VehicleSimNode(Node):
         still in flight (a bag then holds /clock of the last step but not its odometry).
         Waits at most ``SIGNAL_DRAIN_S``; with no followers it returns at once.
         """
-        self.finished = True
+        self.halted = True
         deadline = time.monotonic() + SIGNAL_DRAIN_S
         while not self.followers.reached(self.plant.t_ns) and time.monotonic() < deadline:
             executor.spin_once(timeout_sec=0.02)
@@ -253,7 +254,7 @@ class VehicleSimNode(Node):
                                    f'{self.plant.k + 1} steps (run not complete)')
 
     def _check_stall(self) -> None:
-        if not (self.started and self.lockstep) or self.finished:
+        if not (self.started and self.lockstep) or self.finished or self.halted:
             return
         waited = time.monotonic() - self._last_progress_wall
         if waited < self.params.sim.lockstep_timeout:
