@@ -18,10 +18,10 @@ import math
 from dataclasses import dataclass
 
 from ssm_vehicle_sim.core.actuators import CameraArm, RearSteering
+from ssm_vehicle_sim.core.body_step import BodyStepper
 from ssm_vehicle_sim.core.dynamics import Inputs, State, VehicleDynamics
 from ssm_vehicle_sim.core.errors import CommandError, SimulationDiverged
 from ssm_vehicle_sim.core.friction import FrictionModel
-from ssm_vehicle_sim.core.integrator import rk4_step
 from ssm_vehicle_sim.core.params import STEP_NS, VehicleSimParams
 from ssm_vehicle_sim.core.schedule import Command
 
@@ -92,6 +92,7 @@ class Plant:
         self.substeps = sim.substeps
         self.dt = self.substep_ns * 1e-9
         self.dynamics = VehicleDynamics(params)
+        self.body = BodyStepper(self.dynamics)
         self.rear_load = params.vehicle.rear_load
         self.friction = FrictionModel(params.friction, params.vehicle.rear_load)
         self.arm = CameraArm(params.arm_servo, self.dt, ini.arm_angle)
@@ -131,7 +132,7 @@ class Plant:
             self.steering.command(t0, cmd.steer_target)
             self.arm_target, self.steer_target, self.drive = cmd.arm_target, cmd.steer_target, cmd.drive
         dyn, friction, arm, steering = self.dynamics, self.friction, self.arm, self.steering
-        derivative, rear_slip, grip_force = dyn.derivative, dyn.rear_slip, dyn.rear_grip_force
+        body_step, rear_slip, grip_force = self.body.step, dyn.rear_slip, dyn.rear_grip_force
         drive, dt, state = self.drive, self.dt, self.state
         for i in range(self.substeps):
             t = t0 + i * self.substep_ns
@@ -142,8 +143,8 @@ class Plant:
             beta_r = rear_slip(state, cd, sd)
             friction.update(t, grip_force(beta_r, friction.grip_mu_f), beta_r)
             mu_s, mu_f, mu_k = friction.coefficients
-            inp = Inputs(cd, sd, drive, mu_s, mu_f, mu_k * self.rear_load)
-            state = rk4_step(lambda y: derivative(y, inp), state, dt)
+            # = rk4_step(lambda y: dyn.derivative(y, Inputs(cd, sd, drive, ...)), state, dt)
+            state = body_step(state, cd, sd, drive, mu_s, mu_f, mu_k * self.rear_load, dt)
         self.state = state
         self._k += 1
         self._output = None

@@ -1,0 +1,156 @@
+"""One RK4 step of the vehicle body with the derivative written into it (the plant's hot loop).
+
+``BodyStepper.step(state, ...)`` returns exactly, bit for bit, what
+
+    rk4_step(lambda y: dynamics.derivative(y, Inputs(...)), state, h)
+
+returns (``integrator.rk4_step``, ``dynamics.VehicleDynamics.derivative``): the same
+floating-point operations in the same order, only without the per-evaluation overhead
+(no lambda, no ``Inputs`` tuple, no method calls for the tyre curve and the drive train,
+constants read once per step as locals). tests/unit/vehicle_sim/test_body_step.py checks the
+equality on random states and inputs.
+
+What is left out changes no result: the derivative does not depend on the position, so the
+stage positions ``x, y`` are never formed (only the stage heading is), and the forces that
+only :meth:`~ssm_vehicle_sim.core.dynamics.VehicleDynamics.evaluate` reports (axle speeds,
+friction magnitude) are not computed. Products and sums keep their order: where a factor is
+computed once per step (e.g. ``-tyres * mu_s``) it is the very product the derivative forms
+first, because Python evaluates ``-tyres * mu_s * U`` as ``(-tyres * mu_s) * U``.
+
+Keep this module in step with ``dynamics.py``: a change to the equations there must be made
+here too (the equality test fails otherwise).
+"""
+from __future__ import annotations
+
+import math
+
+from ssm_vehicle_sim.core.dynamics import State, VehicleDynamics
+from ssm_vehicle_sim.core.tyre import DEG_PER_RAD, TyreCurve
+
+
+def _curve(tyre: TyreCurve) -> tuple[float, float, float, float, float, float]:
+    """``(c4, c3, c2, c1, beta_fit_max [deg], saturation force [N])`` of a tyre curve."""
+    return tyre.c4, tyre.c3, tyre.c2, tyre.c1, tyre.beta_fit_max, tyre.saturation_force
+
+
+class BodyStepper:
+    """Fused RK4 step of :class:`~ssm_vehicle_sim.core.dynamics.VehicleDynamics`.
+
+    Args:
+        dynamics: the body whose constants (mass, inertia, axle distances, tyre curves,
+            drive train, rolling resistance, regularisation speeds) are copied once.
+    """
+
+    def __init__(self, dynamics: VehicleDynamics) -> None:
+        d, dt = dynamics, dynamics.drivetrain
+        self.tyres = d.tyres
+        self._body = (d.mass, d.inertia, d.l_f, d.l_r, d.slip_eps, d.friction_eps2,
+                      d.front_rolling, d.rear_rolling)
+        self._front = _curve(d.front_tyre)
+        self._rear = _curve(d.rear_tyre)
+        self._motor = (dt.duty, dt.stall_force, dt.rpm_per_speed, dt.no_load_speed,
+                       dt.brake_force, dt.brake_eps2)
+
+    def step(self, state: State, steer_cos: float, steer_sin: float, drive: float, mu_s: float,
+             mu_f: float, kinetic_force: float, h: float) -> State:
+        """State after one RK4 step of ``h`` [s] from ``state`` under constant inputs.
+
+        Args:
+            state: ``(x [m], y [m], theta [rad], vx [m/s], vy [m/s], omega [rad/s])``.
+            steer_cos: cos(delta_r) of the true rear steering angle.
+            steer_sin: sin(delta_r).
+            drive: drive command in [0, 1] (0: motor off, brake on).
+            mu_s: front cornering compensation of the friction case.
+            mu_f: rear cornering compensation of the friction case.
+            kinetic_force: D_r = W_r mu_k of the friction case [N].
+            h: step length [s].
+
+        The arguments are the fields of ``dynamics.Inputs``; the result equals
+        ``rk4_step(lambda y: dynamics.derivative(y, Inputs(...)), state, h)`` bit for bit.
+        """
+        m, inertia, lf, lr, eps, feps2, front_rolling, rear_rolling = self._body
+        f4, f3, f2, f1, f_max, f_sat = self._front
+        r4, r3, r2, r1, r_max, r_sat = self._rear
+        duty, stall, rpm_per_speed, no_load, brake, brake_eps2 = self._motor
+        cd, sd = steer_cos, steer_sin
+        tyres = self.tyres
+        front_gain = -tyres * mu_s              # U_f = front_gain * U_static(beta_f)
+        rear_gain = -tyres * mu_f               # U_r = rear_gain * U_static(beta_r)
+        motor_on = drive > 0.0
+        duty_drive = duty * drive
+        neg_brake = -brake
+        neg_front_rolling = -front_rolling
+        cos, sin, atan2, sqrt = math.cos, math.sin, math.atan2, math.sqrt
+        h2 = 0.5 * h
+
+        x, y, th, vx, vy, w = state
+        # stage k evaluates the derivative at heading sth and velocities (svx, svy, sw)
+        sth, svx, svy, sw = th, vx, vy, w
+        a3 = a4 = a5 = b0 = b1 = b2 = b3 = b4 = b5 = c0 = c1 = c2 = c3 = c4 = c5 = 0.0
+        for stage in range(4):
+            # --- derivative: VehicleDynamics._evaluate, accelerations only -------------
+            c, s = cos(sth), sin(sth)
+            cr, sr = c * cd - s * sd, s * cd + c * sd
+            # front axle
+            px, py = svx - sw * lf * s, svy + sw * lf * c
+            p_long, p_lat = px * c + py * s, -px * s + py * c
+            along = abs(p_long)
+            if eps > along:                     # max(abs(p_long), eps)
+                along = eps
+            bd = atan2(p_lat, along) * DEG_PER_RAD
+            b = -bd if bd < 0.0 else bd         # TyreCurve.static_force, inlined
+            if b >= f_max:
+                u = f_sat
+            else:
+                u = (((f4 * b + f3) * b + f2) * b + f1) * b
+            u_f = front_gain * (-u if bd < 0.0 else u)
+            ffx, ffy = -u_f * s, u_f * c
+            if front_rolling:
+                roll = neg_front_rolling * p_long / sqrt(p_long * p_long + feps2)
+                ffx += roll * c
+                ffy += roll * s
+            # rear axle
+            qx, qy = svx + sw * lr * s, svy - sw * lr * c
+            q_long, q_lat = qx * cr + qy * sr, -qx * sr + qy * cr
+            along = abs(q_long)
+            if eps > along:
+                along = eps
+            bd = atan2(q_lat, along) * DEG_PER_RAD
+            b = -bd if bd < 0.0 else bd
+            if b >= r_max:
+                u = r_sat
+            else:
+                u = (((r4 * b + r3) * b + r2) * b + r1) * b
+            u_r = rear_gain * (-u if bd < 0.0 else u)
+            if motor_on:                        # DriveTrain.force, inlined
+                f_long = stall * (duty_drive - q_long * rpm_per_speed / no_load)
+            else:
+                f_long = neg_brake * q_long / sqrt(q_long * q_long + brake_eps2)
+            if rear_rolling:
+                f_long -= rear_rolling * q_long / sqrt(q_long * q_long + feps2)
+            frx = f_long * cr - u_r * sr
+            fry = f_long * sr + u_r * cr
+            if kinetic_force:
+                k = kinetic_force / sqrt(qx * qx + qy * qy + feps2)
+                frx -= k * qx
+                fry -= k * qy
+            torque = lf * (c * ffy - s * ffx) - lr * (c * fry - s * frx)
+            ax, ay, alpha = (ffx + frx) / m, (ffy + fry) / m, torque / inertia
+            # --- RK4 stages (integrator.rk4_step): derivative = (svx, svy, sw, ax, ay, alpha)
+            if stage == 0:
+                a3, a4, a5 = ax, ay, alpha
+                sth, svx, svy, sw = th + h2 * w, vx + h2 * a3, vy + h2 * a4, w + h2 * a5
+            elif stage == 1:
+                b0, b1, b2, b3, b4, b5 = svx, svy, sw, ax, ay, alpha
+                sth, svx, svy, sw = th + h2 * b2, vx + h2 * b3, vy + h2 * b4, w + h2 * b5
+            elif stage == 2:
+                c0, c1, c2, c3, c4, c5 = svx, svy, sw, ax, ay, alpha
+                sth, svx, svy, sw = th + h * c2, vx + h * c3, vy + h * c4, w + h * c5
+        # stage 3 (d): velocities svx, svy, sw and accelerations ax, ay, alpha
+        h6 = h / 6.0
+        return (x + h6 * (vx + 2.0 * (b0 + c0) + svx),
+                y + h6 * (vy + 2.0 * (b1 + c1) + svy),
+                th + h6 * (w + 2.0 * (b2 + c2) + sw),
+                vx + h6 * (a3 + 2.0 * (b3 + c3) + ax),
+                vy + h6 * (a4 + 2.0 * (b4 + c4) + ay),
+                w + h6 * (a5 + 2.0 * (b5 + c5) + alpha))
