@@ -91,7 +91,13 @@ class Course:
         return out if out.ndim else float(out)
 
     def progress(self, x, y):
-        """Progress [m] in [0, lap_length) of the centreline point nearest to (x, y)."""
+        """Progress [m] in [0, lap_length) of the centreline point nearest to (x, y).
+
+        Two finite Python floats take a scalar path (the plant's lap counter calls this
+        every step) with the same result, bit for bit, as the array path.
+        """
+        if type(x) is float and type(y) is float and math.isfinite(x) and math.isfinite(y):
+            return self._progress_scalar(x, y)
         x = np.asarray(x, dtype=float)
         y = np.asarray(y, dtype=float)
         ls, r = self.straight_length, self.radius
@@ -107,6 +113,29 @@ class Course:
         s = np.where(x > xr, s_right, np.where(x < xl, s_left, s_straight))
         s = np.mod(s, lap)
         return s if s.ndim else float(s)
+
+    def _progress_scalar(self, x: float, y: float) -> float:
+        """:meth:`progress` of one finite point (x, y) [m], in plain floats.
+
+        Only the branch ``np.where`` would select is evaluated, with the same operations:
+        ``np.clip`` as ``min(max(v, lo), hi)`` in numpy's order, the angle with
+        ``np.arctan2`` itself (numpy's SIMD arctan2 may differ from ``math.atan2`` in the
+        last bit) and ``np.mod`` as Python's ``%`` (both floor-modulo from ``fmod``).
+        """
+        ls, r = self.straight_length, self.radius
+        xl, xr, yc = self.left_centre_x, self.right_centre_x, self.centre_y
+        s1, s2, s3, lap = self.segment_bounds()
+        if x > xr:
+            a = float(np.arctan2(x - xr, -(y - yc)))
+            s = s1 + r * _clip(a, 0.0, math.pi)
+        elif x < xl:
+            a = float(np.arctan2(-(x - xl), (y - yc)))
+            s = s3 + r * _clip(a, 0.0, math.pi)
+        elif y < yc:
+            s = _clip(x - xl, 0.0, ls)
+        else:
+            s = s2 + _clip(xr - x, 0.0, ls)
+        return s % lap
 
     def pose_at(self, s: float) -> tuple[float, float, float]:
         """Centreline point (x [m], y [m]) and driving direction [rad] at progress ``s`` [m]."""
@@ -151,6 +180,12 @@ class Course:
         """``n`` points (x, y) [m] evenly spaced along one lap, for drawing."""
         pts = [self.pose_at(s)[:2] for s in np.linspace(0.0, self.lap_length, n, endpoint=False)]
         return np.array(pts)
+
+
+def _clip(v: float, lo: float, hi: float) -> float:
+    """``np.clip(v, lo, hi)`` of a finite float: ``min(max(v, lo), hi)`` as numpy orders it."""
+    v = v if v > lo else lo
+    return v if v < hi else hi
 
 
 class LapCounter:
