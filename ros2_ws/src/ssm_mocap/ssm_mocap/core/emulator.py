@@ -143,6 +143,38 @@ def hermite(p0: np.ndarray, v0: np.ndarray, p1: np.ndarray, v1: np.ndarray,
     return h00 * p0 + (h10 * h) * v0 + h01 * p1 + (h11 * h) * v1
 
 
+Flat = tuple[float, float, float, float, float, float]
+"""Both markers' (x, y, z) in row order front, rear: a (2, 3) array as six floats."""
+
+
+def _flat_kinematics(offsets: tuple[tuple[float, float, float], ...], x: float, y: float,
+                     theta: float, vx: float, vy: float, omega: float) -> tuple[Flat, Flat]:
+    """:func:`marker_kinematics` of the two markers in plain floats, the same bits.
+
+    Each element is formed with the operations numpy applies element-wise there (no
+    reordering), so ``np.array(p).reshape(2, 3)`` equals the array function's ``p``.
+    """
+    c, s = math.cos(theta), math.sin(theta)
+    (ox0, oy0, oz0), (ox1, oy1, oz1) = offsets
+    rx0, rx1 = c * ox0 - s * oy0, c * ox1 - s * oy1
+    ry0, ry1 = s * ox0 + c * oy0, s * ox1 + c * oy1
+    return ((x + rx0, y + ry0, oz0, x + rx1, y + ry1, oz1),
+            (vx - omega * ry0, vy + omega * rx0, 0.0, vx - omega * ry1, vy + omega * rx1, 0.0))
+
+
+def _flat_hermite(p0: Flat, v0: Flat, p1: Flat, v1: Flat, h: float, s: float) -> Flat:
+    """:func:`hermite` of six values (the same weights, products and sums in the same order)."""
+    s2 = s * s
+    s3 = s2 * s
+    h00 = 2.0 * s3 - 3.0 * s2 + 1.0
+    h10 = s3 - 2.0 * s2 + s
+    h01 = -2.0 * s3 + 3.0 * s2
+    h11 = s3 - s2
+    a, b = h10 * h, h11 * h
+    return tuple(h00 * q0 + a * w0 + h01 * q1 + b * w1  # type: ignore[return-value]
+                 for q0, w0, q1, w1 in zip(p0, v0, p1, v1))
+
+
 class _Noise:
     """Truncated Gaussian measuring error, drawn six values (2 markers x 3 axes) a sample."""
 
@@ -197,13 +229,15 @@ class MocapEmulator:
         self._rate = params.sample_rate
         self._offsets = np.array([[params.front_offset, 0.0, params.marker_height],
                                   [-params.rear_offset, 0.0, params.marker_height]])
+        self._offset_rows = tuple(tuple(map(float, row)) for row in self._offsets)
         self._lo = np.array(params.volume_min, dtype=float)
         self._hi = np.array(params.volume_max, dtype=float)
+        self._box = tuple(map(float, self._lo)) + tuple(map(float, self._hi))
         noise_rng, occl_rng = np.random.default_rng(params.seed if seed is None else seed).spawn(2)
         self._noise = _Noise(noise_rng, params.noise_sigma, params.noise_limit)
         self._occlusion = _Occlusion(occl_rng, params.occlusion_probability,
                                      params.occlusion_length)
-        self._prev: tuple[int, np.ndarray, np.ndarray] | None = None
+        self._prev: tuple[int, Flat, Flat] | None = None  # stamp [ns], positions, velocities
         self._next_n = 0
         self.samples = 0
         self.occluded = [0, 0]
@@ -232,42 +266,47 @@ class MocapEmulator:
             NonFiniteStateError: a value is NaN or inf (state refused, nothing changes).
             StampOrderError: the stamp is negative or not newer than the previous state.
         """
-        values = (x, y, theta, vx, vy, omega)
-        if not all(math.isfinite(v) for v in values):
+        isfinite = math.isfinite
+        if not (isfinite(x) and isfinite(y) and isfinite(theta) and isfinite(vx) and isfinite(vy)
+                and isfinite(omega)):
             raise NonFiniteStateError(
                 f'state at {state_t_ns} ns has a non-finite value (x, y, theta, vx, vy, omega) = '
-                f'{values}; fix the publisher of the vehicle state')
+                f'{(x, y, theta, vx, vy, omega)}; fix the publisher of the vehicle state')
         if state_t_ns < 0:
             raise StampOrderError(f'state stamp {state_t_ns} ns is negative')
         if self._prev is not None and state_t_ns <= self._prev[0]:
             raise StampOrderError(
                 f'state stamp {state_t_ns} ns is not after the previous state at '
                 f'{self._prev[0]} ns; states must arrive in order, each once')
-        p1, v1 = marker_kinematics(self._offsets, *values)
+        # marker_kinematics and hermite in plain floats (most states emit no sample)
+        p1, v1 = _flat_kinematics(self._offset_rows, x, y, theta, vx, vy, omega)
         rate = self._rate
         out: list[MarkerSample] = []
         if self._prev is None:
             self._next_n = -(-state_t_ns * rate // NS_PER_S)  # first t_n at or after the state
             if self._next_n * NS_PER_S == state_t_ns * rate:
-                out.append(self._emit(p1.copy()))
+                out.append(self._emit(p1))
         else:
             t0, p0, v0 = self._prev
             h = (state_t_ns - t0) / NS_PER_S
             span = rate * (state_t_ns - t0)
             while self._next_n * NS_PER_S <= state_t_ns * rate:
                 s = (self._next_n * NS_PER_S - rate * t0) / span
-                out.append(self._emit(hermite(p0, v0, p1, v1, h, s)))
+                out.append(self._emit(_flat_hermite(p0, v0, p1, v1, h, s)))
         self._prev = (state_t_ns, p1, v1)
         return out
 
-    def _emit(self, truth: np.ndarray) -> MarkerSample:
+    def _emit(self, flat_truth: Flat) -> MarkerSample:
         n = self._next_n
+        truth = np.array(flat_truth).reshape(2, 3)
         error = self._noise.draw()
         occluded = self._occlusion.step()
         status = []
         measured = truth + error
+        x0, y0, z0, x1, y1, z1 = self._box
         for m in range(2):
-            if bool(np.any(truth[m] < self._lo) or np.any(truth[m] > self._hi)):
+            tx, ty, tz = flat_truth[3 * m:3 * m + 3]  # outside [volume_min, volume_max]?
+            if tx < x0 or ty < y0 or tz < z0 or tx > x1 or ty > y1 or tz > z1:
                 status.append(MarkerStatus.OUT_OF_VOLUME)
                 self.out_of_volume[m] += 1
             elif occluded[m]:
