@@ -35,6 +35,19 @@ from ssm_controller.core.params import ControllerParams
 _NAN = float('nan')
 
 
+def use_one_opencv_thread() -> None:
+    """Make OpenCV run every call on the calling thread (``cv2.setNumThreads(1)``).
+
+    A detection is a handful of OpenCV calls on a 34 x 128 band, too small to gain from
+    OpenCV's parallel_for thread pool. With the pool on, its workers spin on sched_yield
+    between the calls: the detection burns about twice its wall time in CPU, and on a
+    2-core machine that CPU is taken from the other nodes of the graph. The setting is
+    process-wide; the controller node's process does nothing else with OpenCV.
+    """
+    if cv2.getNumThreads() != 1:
+        cv2.setNumThreads(1)
+
+
 @dataclass(frozen=True)
 class Detection:
     """Result of one frame.
@@ -72,6 +85,7 @@ class TapeDetector:
     """
 
     def __init__(self, params: ControllerParams, intrinsics: Intrinsics | None = None) -> None:
+        use_one_opencv_thread()
         self.params = params
         self._luts: dict[int, np.ndarray] = {}
         self.set_intrinsics(intrinsics if intrinsics is not None else Intrinsics(
