@@ -34,6 +34,19 @@ from ssm_camera.core.errors import InvalidPoseError
 from ssm_camera.core.sensor import SensorEffects
 
 
+def use_one_opencv_thread() -> None:
+    """Make OpenCV run every call on the calling thread (``cv2.setNumThreads(1)``).
+
+    A frame is one cv2.transform and one cv2.magnitude over 128 x 128 points (plus the
+    optional blur), too little to gain from OpenCV's parallel_for thread pool, whose
+    workers spin on sched_yield between calls and on a 2-core machine take that CPU from
+    the other nodes of the graph. The setting is process-wide; the camera node's process
+    does nothing else with OpenCV.
+    """
+    if cv2.getNumThreads() != 1:
+        cv2.setNumThreads(1)
+
+
 class Renderer:
     """Draws the course for a camera pose.
 
@@ -43,6 +56,7 @@ class Renderer:
     """
 
     def __init__(self, course: Course, model: CameraModel) -> None:
+        use_one_opencv_thread()
         self.course = course
         self.model = model
         p = model.params
@@ -75,6 +89,13 @@ class Renderer:
         self._gap_points = _gap_samples(course, 0.005)
         self._overlap = np.empty(n, np.float32)
         self._tmp = np.empty(n, np.float32)
+        # course-frame floor points (cv2.transform output, interleaved x, y) and views of them;
+        # cv2.split would copy both planes at several times the cost of one np.copyto
+        self._pts = np.empty((n, 1, 2), np.float32)
+        self._px = self._pts[:, 0, 0]
+        self._py = self._pts[:, 0, 1]
+        self._py_flat = np.empty(n, np.float32)  # contiguous y for cv2.magnitude
+        self._dist = np.empty(n, np.float32)
 
     def render(self, x: float, y: float, theta: float, arm_angle: float, *,
                stamp_ns: int | None = None) -> np.ndarray:
@@ -112,14 +133,13 @@ class Renderer:
         tx = x + lf * math.cos(theta) - self._mid_x
         ty = y + lf * math.sin(theta) - self._mid_y
         m = np.array([[c, -s, tx], [s, c, ty]])
-        pts = cv2.transform(self._body, m)
-        px, py = cv2.split(pts)
-        px = px.ravel()
-        py = py.ravel()
+        cv2.transform(self._body, m, self._pts)
+        px, py = self._px, self._py
         ax = np.abs(px, out=self._tmp)
         ax -= self._half_len
         np.maximum(ax, 0.0, out=ax)
-        dist = cv2.magnitude(ax, py).ravel()  # distance to the centre segment [m]
+        np.copyto(self._py_flat, py)
+        dist = cv2.magnitude(ax, self._py_flat, self._dist)  # distance to the centre segment [m]
         dist -= self._radius
         np.abs(dist, out=dist)                # |d| to the centreline [m]
         ov = np.subtract(self._reach, dist, out=self._overlap)
