@@ -8,6 +8,7 @@ import pytest
 
 from ssm_vehicle_sim.core.body_step import BodyStepper
 from ssm_vehicle_sim.core.dynamics import Inputs, VehicleDynamics
+from ssm_vehicle_sim.core.friction import FrictionModel
 from ssm_vehicle_sim.core.integrator import rk4_step
 
 from .helpers import params
@@ -56,3 +57,28 @@ def test_fused_step_propagates_non_finite_states_like_the_generic_one():
         state = (0.0, 0.0, 0.3, bad, 0.5, 1.0)
         want = rk4_step(lambda y: dyn.derivative(y, inp), state, 1e-4)
         assert list(map(repr, body.step(state, *inp, 1e-4))) == list(map(repr, want))
+
+
+@pytest.mark.parametrize('model', ['variable', 'static'])
+def test_substep_decides_the_friction_case_like_the_plant_did(model):
+    """substep = rear_slip + FrictionModel.update(grip force) + rk4_step under the case."""
+    p = params({'friction.model': model})
+    dyn = VehicleDynamics(p)
+    w_r = p.vehicle.rear_load
+    ref_friction, friction = FrictionModel(p.friction, w_r), FrictionModel(p.friction, w_r)
+    body = BodyStepper(dyn, friction, w_r)
+    rnd = random.Random(f'substep-{model}')
+    for i in range(4000):
+        state, inp, h = _random_case(rnd)
+        t_ns = i * 100_000
+        cd, sd, drive = inp.steer_cos, inp.steer_sin, inp.drive
+        beta_r = dyn.rear_slip(state, cd, sd)
+        ref_friction.update(t_ns, dyn.rear_grip_force(beta_r, ref_friction.grip_mu_f), beta_r)
+        mu_s, mu_f, mu_k = ref_friction.coefficients
+        ref_inp = Inputs(cd, sd, drive, mu_s, mu_f, mu_k * w_r)
+        want = rk4_step(lambda y: dyn.derivative(y, ref_inp), state, h)
+        got = body.substep(state, cd, sd, drive, t_ns, h)
+        assert list(map(repr, got)) == list(map(repr, want)), (i, state, inp, h)
+        assert (friction.case, friction.armed) == (ref_friction.case, ref_friction.armed)
+    assert list(friction.transitions) == list(ref_friction.transitions)
+    assert len(friction.transitions) > (10 if model == 'variable' else -1)

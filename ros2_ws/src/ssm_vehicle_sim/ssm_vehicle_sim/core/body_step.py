@@ -17,6 +17,12 @@ friction magnitude) are not computed. Products and sums keep their order: where 
 computed once per step (e.g. ``-tyres * mu_s``) it is the very product the derivative forms
 first, because Python evaluates ``-tyres * mu_s * U`` as ``(-tyres * mu_s) * U``.
 
+``BodyStepper.substep`` is one physics substep of the plant: the friction case decided from
+the start state (``FrictionModel.update`` with the grip model's rear force, as
+``Plant.step`` did with ``dynamics.rear_slip`` and ``rear_grip_force``), then the RK4 step
+under that case. The first RK4 stage evaluates the derivative at that same start state, so
+the rear slip angle and tyre force the decision needs are the stage's own values.
+
 Keep this module in step with ``dynamics.py``: a change to the equations there must be made
 here too (the equality test fails otherwise).
 """
@@ -25,7 +31,11 @@ from __future__ import annotations
 import math
 
 from ssm_vehicle_sim.core.dynamics import State, VehicleDynamics
+from ssm_vehicle_sim.core.friction import GRIP, FrictionModel
 from ssm_vehicle_sim.core.tyre import DEG_PER_RAD, TyreCurve
+
+Gains = tuple[float, float, float]
+"""``(-tyres mu_s, -tyres mu_f, D_r [N])``: the factors of U_f, U_r and the kinetic friction."""
 
 
 def _curve(tyre: TyreCurve) -> tuple[float, float, float, float, float, float]:
@@ -39,11 +49,23 @@ class BodyStepper:
     Args:
         dynamics: the body whose constants (mass, inertia, axle distances, tyre curves,
             drive train, rolling resistance, regularisation speeds) are copied once.
+        friction: the plant's friction state machine, for :meth:`substep` (its case table
+            is read once: the coefficients of each case become :data:`Gains`).
+        rear_load: W_r [N], the factor of mu_k in the kinetic friction D_r = mu_k W_r.
     """
 
-    def __init__(self, dynamics: VehicleDynamics) -> None:
+    def __init__(self, dynamics: VehicleDynamics, friction: FrictionModel | None = None,
+                 rear_load: float = 0.0) -> None:
         d, dt = dynamics, dynamics.drivetrain
-        self.tyres = d.tyres
+        self.tyres = tyres = d.tyres
+        self.friction = friction
+        self._case_gains: dict[int, Gains] = {}
+        self._grip_gain = 0.0
+        if friction is not None:
+            # the same products as Plant's Inputs(mu_k * rear_load) and -tyres * inp.mu_s
+            self._case_gains = {case: (-tyres * mu_s, -tyres * mu_f, mu_k * rear_load)
+                                for case, (mu_s, mu_f, mu_k) in friction.table.items()}
+            self._grip_gain = -tyres * friction.table[GRIP].mu_f  # rear_grip_force's factor
         self._body = (d.mass, d.inertia, d.l_f, d.l_r, d.slip_eps, d.friction_eps2,
                       d.front_rolling, d.rear_rolling)
         self._front = _curve(d.front_tyre)
@@ -68,14 +90,31 @@ class BodyStepper:
         The arguments are the fields of ``dynamics.Inputs``; the result equals
         ``rk4_step(lambda y: dynamics.derivative(y, Inputs(...)), state, h)`` bit for bit.
         """
+        tyres = self.tyres
+        return self._rk4(state, steer_cos, steer_sin, drive,
+                         (-tyres * mu_s, -tyres * mu_f, kinetic_force), h, 0)
+
+    def substep(self, state: State, steer_cos: float, steer_sin: float, drive: float,
+                t_ns: int, h: float) -> State:
+        """One plant substep starting at ``t_ns`` [ns]: decide the friction case, then RK4.
+
+        Equal to ``beta_r = dynamics.rear_slip(state, steer_cos, steer_sin)``,
+        ``friction.update(t_ns, dynamics.rear_grip_force(beta_r, friction.grip_mu_f), beta_r)``
+        and :meth:`step` with the coefficients of the case that holds then.
+        """
+        return self._rk4(state, steer_cos, steer_sin, drive, None, h, t_ns)
+
+    def _rk4(self, state: State, cd: float, sd: float, drive: float, gains: Gains | None,
+             h: float, t_ns: int) -> State:
+        """RK4 step under ``gains``, or under the friction case decided at ``state`` if None."""
         m, inertia, lf, lr, eps, feps2, front_rolling, rear_rolling = self._body
         f4, f3, f2, f1, f_max, f_sat = self._front
         r4, r3, r2, r1, r_max, r_sat = self._rear
         duty, stall, rpm_per_speed, no_load, brake, brake_eps2 = self._motor
-        cd, sd = steer_cos, steer_sin
-        tyres = self.tyres
-        front_gain = -tyres * mu_s              # U_f = front_gain * U_static(beta_f)
-        rear_gain = -tyres * mu_f               # U_r = rear_gain * U_static(beta_r)
+        decide = gains is None
+        front_gain = rear_gain = kinetic_force = 0.0
+        if gains is not None:
+            front_gain, rear_gain, kinetic_force = gains
         motor_on = drive > 0.0
         duty_drive = duty * drive
         neg_brake = -brake
@@ -89,16 +128,36 @@ class BodyStepper:
         a3 = a4 = a5 = b0 = b1 = b2 = b3 = b4 = b5 = c0 = c1 = c2 = c3 = c4 = c5 = 0.0
         for stage in range(4):
             # --- derivative: VehicleDynamics._evaluate, accelerations only -------------
+            # (the rear axle's slip comes first, for the friction decision; the values do not
+            # depend on the order in which the independent axles are computed)
             c, s = cos(sth), sin(sth)
             cr, sr = c * cd - s * sd, s * cd + c * sd
-            # front axle
+            # rear axle: velocity, slip angle, tyre force U_static(beta_r)
+            qx, qy = svx + sw * lr * s, svy - sw * lr * c
+            q_long, q_lat = qx * cr + qy * sr, -qx * sr + qy * cr
+            along = abs(q_long)
+            if eps > along:                     # max(abs(q_long), eps)
+                along = eps
+            beta_r = atan2(q_lat, along)
+            bd = beta_r * DEG_PER_RAD
+            b = -bd if bd < 0.0 else bd         # TyreCurve.static_force, inlined
+            if b >= r_max:
+                u = r_sat
+            else:
+                u = (((r4 * b + r3) * b + r2) * b + r1) * b
+            u_rear = -u if bd < 0.0 else u
+            if decide and stage == 0:           # friction case of this substep
+                case = self.friction.update(t_ns, self._grip_gain * u_rear, beta_r)  # type: ignore[union-attr]
+                front_gain, rear_gain, kinetic_force = self._case_gains[case]
+            u_r = rear_gain * u_rear
+            # front axle: velocity, slip angle, cornering force along a2
             px, py = svx - sw * lf * s, svy + sw * lf * c
             p_long, p_lat = px * c + py * s, -px * s + py * c
             along = abs(p_long)
-            if eps > along:                     # max(abs(p_long), eps)
+            if eps > along:
                 along = eps
             bd = atan2(p_lat, along) * DEG_PER_RAD
-            b = -bd if bd < 0.0 else bd         # TyreCurve.static_force, inlined
+            b = -bd if bd < 0.0 else bd
             if b >= f_max:
                 u = f_sat
             else:
@@ -109,19 +168,7 @@ class BodyStepper:
                 roll = neg_front_rolling * p_long / sqrt(p_long * p_long + feps2)
                 ffx += roll * c
                 ffy += roll * s
-            # rear axle
-            qx, qy = svx + sw * lr * s, svy - sw * lr * c
-            q_long, q_lat = qx * cr + qy * sr, -qx * sr + qy * cr
-            along = abs(q_long)
-            if eps > along:
-                along = eps
-            bd = atan2(q_lat, along) * DEG_PER_RAD
-            b = -bd if bd < 0.0 else bd
-            if b >= r_max:
-                u = r_sat
-            else:
-                u = (((r4 * b + r3) * b + r2) * b + r1) * b
-            u_r = rear_gain * (-u if bd < 0.0 else u)
+            # rear axle forces: drive along n_long_r, cornering along n_lat_r, kinetic friction
             if motor_on:                        # DriveTrain.force, inlined
                 f_long = stall * (duty_drive - q_long * rpm_per_speed / no_load)
             else:

@@ -92,9 +92,9 @@ class Plant:
         self.substeps = sim.substeps
         self.dt = self.substep_ns * 1e-9
         self.dynamics = VehicleDynamics(params)
-        self.body = BodyStepper(self.dynamics)
         self.rear_load = params.vehicle.rear_load
         self.friction = FrictionModel(params.friction, params.vehicle.rear_load)
+        self.body = BodyStepper(self.dynamics, self.friction, self.rear_load)
         self.arm = CameraArm(params.arm_servo, self.dt, ini.arm_angle)
         self.steering = RearSteering(params.steer_servo, self.dt, ini.steer_angle)
         self.drive = ini.drive
@@ -131,20 +131,17 @@ class Plant:
             self.arm.command(cmd.arm_target)
             self.steering.command(t0, cmd.steer_target)
             self.arm_target, self.steer_target, self.drive = cmd.arm_target, cmd.steer_target, cmd.drive
-        dyn, friction, arm, steering = self.dynamics, self.friction, self.arm, self.steering
-        body_step, rear_slip, grip_force = self.body.step, dyn.rear_slip, dyn.rear_grip_force
-        drive, dt, state = self.drive, self.dt, self.state
+        arm, steering, substep = self.arm, self.steering, self.body.substep
+        drive, dt, substep_ns, state = self.drive, self.dt, self.substep_ns, self.state
+        cos, sin = math.cos, math.sin
         for i in range(self.substeps):
-            t = t0 + i * self.substep_ns
+            t = t0 + i * substep_ns
             steering.advance(t)
             arm.advance()
             delta = steering.angle
-            cd, sd = math.cos(delta), math.sin(delta)
-            beta_r = rear_slip(state, cd, sd)
-            friction.update(t, grip_force(beta_r, friction.grip_mu_f), beta_r)
-            mu_s, mu_f, mu_k = friction.coefficients
-            # = rk4_step(lambda y: dyn.derivative(y, Inputs(cd, sd, drive, ...)), state, dt)
-            state = body_step(state, cd, sd, drive, mu_s, mu_f, mu_k * self.rear_load, dt)
+            # friction case from the state at t, then RK4 of the body (see core.body_step):
+            # rk4_step(lambda y: dynamics.derivative(y, self.inputs()), state, dt)
+            state = substep(state, cos(delta), sin(delta), drive, t, dt)
         self.state = state
         self._k += 1
         self._output = None
