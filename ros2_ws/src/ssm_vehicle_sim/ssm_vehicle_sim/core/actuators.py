@@ -54,17 +54,20 @@ class LaggedServo:
 
     def advance(self) -> float:
         """Move over one substep; return the new angle [rad]."""
-        old = self.angle
-        lagged = self.target + (old - self.target) * self.decay
+        old, target = self.angle, self.target
+        lagged = target + (old - target) * self.decay
         step = lagged - old
         ms = self.max_step
         if step > ms:
             step = ms
         elif step < -ms:
             step = -ms
-        self.angle = self._clamp(old + step)
-        self.rate = (self.angle - old) / self.dt
-        return self.angle
+        angle = old + step
+        m = self.max_angle                  # _clamp, inlined (this runs every substep)
+        angle = m if angle > m else -m if angle < -m else angle
+        self.angle = angle
+        self.rate = (angle - old) / self.dt
+        return angle
 
 
 class DeadTimeLine:
