@@ -15,7 +15,9 @@ stage positions ``x, y`` are never formed (only the stage heading is), and the f
 only :meth:`~ssm_vehicle_sim.core.dynamics.VehicleDynamics.evaluate` reports (axle speeds,
 friction magnitude) are not computed. Products and sums keep their order: where a factor is
 computed once per step (e.g. ``-tyres * mu_s``) it is the very product the derivative forms
-first, because Python evaluates ``-tyres * mu_s * U`` as ``(-tyres * mu_s) * U``.
+first, because Python evaluates ``-tyres * mu_s * U`` as ``(-tyres * mu_s) * U``; a product
+used twice (``omega * l_f``) is formed once; ``-a * b + c`` is written ``c - a * b``, the
+same IEEE operation (``x - y`` is defined as ``x + (-y)``, and ``(-a) * b == -(a * b)``).
 
 ``BodyStepper.substep`` is one physics substep of the plant: the friction case decided from
 the start state (``FrictionModel.update`` with the grip model's rear force, as
@@ -66,12 +68,12 @@ class BodyStepper:
             self._case_gains = {case: (-tyres * mu_s, -tyres * mu_f, mu_k * rear_load)
                                 for case, (mu_s, mu_f, mu_k) in friction.table.items()}
             self._grip_gain = -tyres * friction.table[GRIP].mu_f  # rear_grip_force's factor
-        self._body = (d.mass, d.inertia, d.l_f, d.l_r, d.slip_eps, d.friction_eps2,
-                      d.front_rolling, d.rear_rolling)
-        self._front = _curve(d.front_tyre)
-        self._rear = _curve(d.rear_tyre)
-        self._motor = (dt.duty, dt.stall_force, dt.rpm_per_speed, dt.no_load_speed,
-                       dt.brake_force, dt.brake_eps2)
+        # body, front and rear tyre curves, motor: unpacked in one go at each step
+        self._constants = ((d.mass, d.inertia, d.l_f, d.l_r, d.slip_eps, d.friction_eps2,
+                            d.front_rolling, d.rear_rolling)
+                           + _curve(d.front_tyre) + _curve(d.rear_tyre)
+                           + (dt.duty, dt.stall_force, dt.rpm_per_speed, dt.no_load_speed,
+                              dt.brake_force, dt.brake_eps2))
 
     def step(self, state: State, steer_cos: float, steer_sin: float, drive: float, mu_s: float,
              mu_f: float, kinetic_force: float, h: float) -> State:
@@ -91,26 +93,22 @@ class BodyStepper:
         ``rk4_step(lambda y: dynamics.derivative(y, Inputs(...)), state, h)`` bit for bit.
         """
         tyres = self.tyres
-        return self._rk4(state, steer_cos, steer_sin, drive,
-                         (-tyres * mu_s, -tyres * mu_f, kinetic_force), h, 0)
+        return self.substep(state, steer_cos, steer_sin, drive, 0, h,
+                            (-tyres * mu_s, -tyres * mu_f, kinetic_force))
 
     def substep(self, state: State, steer_cos: float, steer_sin: float, drive: float,
-                t_ns: int, h: float) -> State:
+                t_ns: int, h: float, gains: Gains | None = None) -> State:
         """One plant substep starting at ``t_ns`` [ns]: decide the friction case, then RK4.
 
         Equal to ``beta_r = dynamics.rear_slip(state, steer_cos, steer_sin)``,
         ``friction.update(t_ns, dynamics.rear_grip_force(beta_r, friction.grip_mu_f), beta_r)``
-        and :meth:`step` with the coefficients of the case that holds then.
+        and :meth:`step` with the coefficients of the case that holds then. With ``gains``
+        given, the friction model is not asked and ``t_ns`` is not used (:meth:`step`).
         """
-        return self._rk4(state, steer_cos, steer_sin, drive, None, h, t_ns)
-
-    def _rk4(self, state: State, cd: float, sd: float, drive: float, gains: Gains | None,
-             h: float, t_ns: int) -> State:
-        """RK4 step under ``gains``, or under the friction case decided at ``state`` if None."""
-        m, inertia, lf, lr, eps, feps2, front_rolling, rear_rolling = self._body
-        f4, f3, f2, f1, f_max, f_sat = self._front
-        r4, r3, r2, r1, r_max, r_sat = self._rear
-        duty, stall, rpm_per_speed, no_load, brake, brake_eps2 = self._motor
+        (m, inertia, lf, lr, eps, feps2, front_rolling, rear_rolling,
+         f4, f3, f2, f1, f_max, f_sat, r4, r3, r2, r1, r_max, r_sat,
+         duty, stall, rpm_per_speed, no_load, brake, brake_eps2) = self._constants
+        cd, sd = steer_cos, steer_sin
         decide = gains is None
         front_gain = rear_gain = kinetic_force = 0.0
         if gains is not None:
@@ -133,8 +131,9 @@ class BodyStepper:
             c, s = cos(sth), sin(sth)
             cr, sr = c * cd - s * sd, s * cd + c * sd
             # rear axle: velocity, slip angle, tyre force U_static(beta_r)
-            qx, qy = svx + sw * lr * s, svy - sw * lr * c
-            q_long, q_lat = qx * cr + qy * sr, -qx * sr + qy * cr
+            wl = sw * lr
+            qx, qy = svx + wl * s, svy - wl * c
+            q_long, q_lat = qx * cr + qy * sr, qy * cr - qx * sr    # = -qx * sr + qy * cr
             along = abs(q_long)
             if eps > along:                     # max(abs(q_long), eps)
                 along = eps
@@ -151,8 +150,9 @@ class BodyStepper:
                 front_gain, rear_gain, kinetic_force = self._case_gains[case]
             u_r = rear_gain * u_rear
             # front axle: velocity, slip angle, cornering force along a2
-            px, py = svx - sw * lf * s, svy + sw * lf * c
-            p_long, p_lat = px * c + py * s, -px * s + py * c
+            wl = sw * lf
+            px, py = svx - wl * s, svy + wl * c
+            p_long, p_lat = px * c + py * s, py * c - px * s        # = -px * s + py * c
             along = abs(p_long)
             if eps > along:
                 along = eps
