@@ -2,8 +2,9 @@
 input (hypothesis). Each either raises its package's documented exception or returns output
 within its documented bounds; nothing else (no crash, no hang, no NaN command).
 
-Cores: image decoding (``ssm_controller.node.image_array``) + detection + control law,
-command parsing (``ssm_vehicle_sim.node.command_from_msg``) + schedule + plant step, state
+Cores: image decoding (serialized CDR through ``ssm_common.raw_cdr.read_image`` and
+``ssm_controller.node.image_array``) + detection + control law, command parsing (serialized
+CDR through ``ssm_vehicle_sim.node.command_from_cdr``) + schedule + plant step, state
 feeding of the mocap emulator, the camera renderer, CDR stamp reading, scenario loading.
 """
 from __future__ import annotations
@@ -14,12 +15,14 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from rclpy.serialization import serialize_message
 from sensor_msgs.msg import Image, JointState
 
 from ssm_camera.core.camera import CameraModel
 from ssm_camera.core.errors import CameraError
 from ssm_camera.core.params import CameraParams
 from ssm_camera.core.render import Renderer
+from ssm_common import raw_cdr
 from ssm_controller.core.errors import ControllerError
 from ssm_controller.core.law import SsmController
 from ssm_controller.core.params import ControllerParams
@@ -32,7 +35,7 @@ from ssm_vehicle_sim.core.errors import SimError
 from ssm_vehicle_sim.core.params import VehicleSimParams
 from ssm_vehicle_sim.core.plant import Plant
 from ssm_vehicle_sim.core.schedule import CommandSchedule
-from ssm_vehicle_sim.node import command_from_msg
+from ssm_vehicle_sim.node import command_from_cdr
 
 FUZZ = settings(max_examples=150, deadline=None, derandomize=True,  # reproducible in CI
                 suppress_health_check=[HealthCheck.too_slow])
@@ -72,7 +75,7 @@ def test_image_decoding_and_control_law_never_crash_and_commands_stay_bounded(im
     law = SsmController(p)
     law.on_frame(1_000_000, np.zeros((128, 128), np.uint8), 0.0, 0.0)  # a previous frame
     try:
-        arr = image_array(img)
+        arr = image_array(raw_cdr.read_image(serialize_message(img)))
         out = law.on_frame(1_000_000 + dt * 1_000_000, arr, arm, steer)
     except ControllerError:
         return
@@ -114,7 +117,7 @@ def test_command_parsing_schedule_and_plant_never_crash(names, values, sec, nsec
     msg.position = values
     msg.header.stamp.sec, msg.header.stamp.nanosec = sec, nsec
     try:
-        t_ns, cmd = command_from_msg(msg)
+        t_ns, cmd = command_from_cdr(serialize_message(msg))
     except SimError:
         return
     assert t_ns == sec * 1_000_000_000 + nsec

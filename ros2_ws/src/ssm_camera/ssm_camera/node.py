@@ -20,7 +20,7 @@ from ssm_camera.core.camera import CameraModel
 from ssm_camera.core.errors import CameraError
 from ssm_camera.core.params import CameraParams
 from ssm_camera.core.render import Renderer
-from ssm_common import odom_cdr, qos, spin, stamps
+from ssm_common import odom_cdr, qos, raw_cdr, spin
 from ssm_common.pairing import StampPairer
 from ssm_common.planar import yaw_from_quaternion
 from ssm_common.ros_params import declare_params, watch_params
@@ -51,21 +51,19 @@ class CameraNode(Node):
         self.renderer = Renderer(self.params.course.build(), self.model)
         self.rejected = 0
         self.frames = 0
-        self._pairs: StampPairer[Odometry, JointState] = StampPairer()
+        self._pairs: StampPairer[tuple[float, ...], float] = StampPairer()
         self._arm_index: int | None = None
 
         stream = qos.stream()
         self.pub_image = self.create_publisher(Image, '/ssm/camera/image_raw', stream)
         self.pub_info = self.create_publisher(CameraInfo, '/ssm/camera/camera_info', qos.latched())
-        # raw: the pose is read from the CDR bytes (ssm_common.odom_cdr), ~40 us less per state
+        # inputs and the image are serialized CDR (ssm_common.odom_cdr, raw_cdr): no rclpy
+        # message conversion at 1 kHz
         self.create_subscription(Odometry, '/ssm/vehicle/odom', self._on_odom, stream, raw=True)
-        self.create_subscription(JointState, '/ssm/vehicle/joint_states', self._on_joints, stream)
-
-        self._image = Image()
-        self._image.header.frame_id = self.params.frame_id
-        self._image.height, self._image.width = self.renderer.shape
-        self._image.encoding = 'mono8'
-        self._image.step = self._image.width
+        self.create_subscription(JointState, '/ssm/vehicle/joint_states', self._on_joints, stream,
+                                 raw=True)
+        height, width = self.renderer.shape
+        self._image = raw_cdr.ImageWriter(self.params.frame_id, height, width, 'mono8')
         self._info = camera_info(self.model, self.params.frame_id)
         self.pub_info.publish(self._info)  # latched: stamp 0 means "valid from the start"
         watch_params(self, lambda: self.params, self._apply_params)
@@ -89,36 +87,41 @@ class CameraNode(Node):
             return
         self._offer(t_ns, pose, True)
 
-    def _on_joints(self, msg: JointState) -> None:
-        self._offer(stamps.from_msg(msg.header.stamp), msg, False)
+    def _on_joints(self, data: bytes) -> None:
+        try:
+            joints = raw_cdr.read_joint_state(data)
+        except raw_cdr.CdrDecodeError as exc:
+            self._reject(str(exc))
+            return
+        arm = self._arm_angle(joints)
+        if arm is None:
+            self._reject('joint_states has no camera_arm position')
+            return
+        self._offer(joints.t_ns, arm, False)
 
-    def _offer(self, t_ns: int, msg, is_odom: bool) -> None:
+    def _offer(self, t_ns: int, item, is_odom: bool) -> None:
         last = self._pairs.last_paired
         if last is not None and t_ns <= last:
             self._reject(f'state stamp {t_ns} ns is not newer than the last frame at {last} ns '
                          '(clock went backwards?)')
             return
-        pair = self._pairs.add_a(t_ns, msg) if is_odom else self._pairs.add_b(t_ns, msg)
+        pair = self._pairs.add_a(t_ns, item) if is_odom else self._pairs.add_b(t_ns, item)
         if pair is not None:
             self._render(*pair)
 
-    def _arm_angle(self, joints: JointState) -> float | None:
+    def _arm_angle(self, joints: raw_cdr.JointStateData) -> float | None:
         i = self._arm_index
         if i is None or i >= len(joints.name) or joints.name[i] != 'camera_arm':
             try:
-                i = self._arm_index = list(joints.name).index('camera_arm')
+                i = self._arm_index = joints.name.index('camera_arm')
             except ValueError:
                 return None
         return joints.position[i] if i < len(joints.position) else None
 
-    def _render(self, t_ns: int, pose: tuple[float, ...], joints: JointState) -> None:
-        """``pose``: (x, y, z, qx, qy, qz, qw) of the odometry (``odom_cdr.read``)."""
-        arm = self._arm_angle(joints)
+    def _render(self, t_ns: int, pose: tuple[float, ...], arm: float) -> None:
+        """``pose``: (x, y, z, qx, qy, qz, qw) of the odometry (``odom_cdr.read``); ``arm`` [rad]."""
         x, y, _z, qx, qy, qz, qw = pose
         theta = yaw_from_quaternion(qx, qy, qz, qw)
-        if arm is None:
-            self._reject('joint_states has no camera_arm position')
-            return
         if not all(map(math.isfinite, (x, y, theta, arm))):
             self._reject(f'non-finite pose or arm angle at {t_ns} ns')
             return
@@ -127,10 +130,7 @@ class CameraNode(Node):
         except (CameraError, ArithmeticError, ValueError) as exc:  # e.g. an absurd arm angle
             self._reject(f'cannot render the state at {t_ns} ns: {exc}')
             return
-        img = self._image
-        stamps.to_msg(t_ns, img.header.stamp)
-        img.data = frame.tobytes()
-        self.pub_image.publish(img)
+        self.pub_image.publish(self._image.pack(t_ns, frame.tobytes()))
         self.frames += 1
 
 

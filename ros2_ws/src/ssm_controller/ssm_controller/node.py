@@ -24,7 +24,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import CameraInfo, Image, JointState
 from std_msgs.msg import String
 
-from ssm_common import named_values, qos, spin, stamps
+from ssm_common import named_values, qos, raw_cdr, spin
 from ssm_common.pairing import StampPairer
 from ssm_common.ros_params import declare_params, watch_params
 from ssm_controller.core.errors import ControllerError, ImageError
@@ -36,8 +36,9 @@ from ssm_controller.core.record import LOG_FIELDS
 COMMAND_JOINTS = ('camera_arm', 'rear_steer', 'rear_drive')
 
 
-def image_array(msg: Image) -> np.ndarray:
-    """The pixels of a mono8 ``sensor_msgs/Image`` as an (height, width) uint8 view.
+def image_array(msg: Image | raw_cdr.ImageData) -> np.ndarray:
+    """The pixels of a mono8 ``sensor_msgs/Image`` (message or decoded CDR) as an
+    (height, width) uint8 view.
 
     Raises:
         ImageError: wrong encoding, or data shorter than ``height * step``.
@@ -52,7 +53,7 @@ def image_array(msg: Image) -> np.ndarray:
     return flat.reshape(h, step)[:, :w]
 
 
-def joint_positions(msg: JointState) -> tuple[float, float] | None:
+def joint_positions(msg: JointState | raw_cdr.JointStateData) -> tuple[float, float] | None:
     """(camera_arm, rear_steer) measured positions [rad], or None if one is missing."""
     return named_values.pick(msg, ('camera_arm', 'rear_steer'))  # type: ignore[return-value]
 
@@ -77,20 +78,23 @@ class ControllerNode(Node):
         p = self.params
         self.core = SsmController(p)
         self.rejected = 0
-        self._pairs: StampPairer[Image, tuple[float, float]] = StampPairer()
+        self._pairs: StampPairer[raw_cdr.ImageData, tuple[float, float]] = StampPairer()
         self._latest_joints: tuple[float, float] | None = None
 
         inputs = input_qos(p.inputs)
-        self.create_subscription(Image, '/ssm/camera/image_raw', self._on_image, inputs)
-        self.create_subscription(JointState, '/ssm/vehicle/joint_states', self._on_joints, inputs)
+        # raw: frames, joint states and commands are serialized CDR (ssm_common.raw_cdr), which
+        # saves rclpy's message conversion at 1 kHz; any standard publisher is understood
+        self.create_subscription(Image, '/ssm/camera/image_raw', self._on_image, inputs, raw=True)
+        self.create_subscription(JointState, '/ssm/vehicle/joint_states', self._on_joints, inputs,
+                                 raw=True)
         info_qos = qos.latched()
         info_qos.reliability, info_qos.durability = inputs.reliability, inputs.durability
         self.create_subscription(CameraInfo, '/ssm/camera/camera_info', self._on_info, info_qos)
         self.pub_cmd = self.create_publisher(JointState, '/ssm/controller/command', qos.stream())
         self.pub_log = self.create_publisher(JointState, '/ssm/controller/log', qos.stream())
         self.pub_state = self.create_publisher(String, '/ssm/controller/state', qos.latched())
-        self._cmd = named_values.make(COMMAND_JOINTS)
-        self._log = named_values.make(LOG_FIELDS)
+        self._cmd = raw_cdr.JointStateWriter(COMMAND_JOINTS)
+        self._log = raw_cdr.JointStateWriter(LOG_FIELDS)
         # the first frame reports the first state; publishing one here as well would make the
         # count in a bag depend on whether the recorder joined before or after it
         watch_params(self, lambda: self.params, self._apply_params)
@@ -111,7 +115,12 @@ class ControllerNode(Node):
         except ControllerError as exc:
             self._reject(f'camera_info: {exc}')
 
-    def _on_joints(self, msg: JointState) -> None:
+    def _on_joints(self, data: bytes) -> None:
+        try:
+            msg = raw_cdr.read_joint_state(data)
+        except raw_cdr.CdrDecodeError as exc:
+            self._reject(str(exc))
+            return
         angles = joint_positions(msg)
         if angles is None:
             self._reject('joint_states lacks camera_arm or rear_steer')
@@ -119,12 +128,17 @@ class ControllerNode(Node):
         if self.params.inputs.sync == 'latest':
             self._latest_joints = angles
             return
-        pair = self._pairs.add_b(stamps.from_msg(msg.header.stamp), angles)
+        pair = self._pairs.add_b(msg.t_ns, angles)
         if pair is not None:
             self._control(*pair)
 
-    def _on_image(self, msg: Image) -> None:
-        t_ns = stamps.from_msg(msg.header.stamp)
+    def _on_image(self, data: bytes) -> None:
+        try:
+            msg = raw_cdr.read_image(data)
+        except raw_cdr.CdrDecodeError as exc:
+            self._reject(str(exc))
+            return
+        t_ns = msg.t_ns
         if self.params.inputs.sync == 'latest':
             if self._latest_joints is not None:
                 self._control(t_ns, msg, self._latest_joints)
@@ -139,16 +153,16 @@ class ControllerNode(Node):
             self._control(*pair)
 
     # --- control ----------------------------------------------------------------------
-    def _control(self, t_ns: int, msg: Image, angles: tuple[float, float]) -> None:
+    def _control(self, t_ns: int, msg: raw_cdr.ImageData, angles: tuple[float, float]) -> None:
         try:
             out = self.core.on_frame(t_ns, image_array(msg), angles[0], angles[1])
         except ControllerError as exc:
             self._reject(str(exc))
             return
         c = out.command
-        self.pub_cmd.publish(named_values.fill(self._cmd, t_ns, (c.arm_target, c.steer_target, c.drive)))
+        self.pub_cmd.publish(self._cmd.pack(t_ns, (c.arm_target, c.steer_target, c.drive)))
         if out.log is not None:
-            self.pub_log.publish(named_values.fill(self._log, t_ns, out.log.values()))
+            self.pub_log.publish(self._log.pack(t_ns, out.log.values()))
         if out.state is not None:
             self._publish_state(out.state)
             self.get_logger().info(f'tape {out.state} at t = {t_ns / 1e9:.3f} s')

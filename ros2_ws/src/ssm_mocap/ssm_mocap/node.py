@@ -22,7 +22,7 @@ from rclpy.context import Context
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
-from ssm_common import odom_cdr, qos, spin, stamps
+from ssm_common import odom_cdr, qos, raw_cdr, spin, stamps
 from ssm_common.planar import body_to_course, yaw_from_quaternion
 from ssm_common.ros_params import declare_params
 from ssm_mocap.core import (ExportError, MarkerSample, MocapEmulator, MocapParams,
@@ -69,7 +69,7 @@ class MocapNode(Node):
         self._markers = PoseArray()
         self._markers.header.frame_id = FRAME_ID
         self._markers.poses = [Pose(), Pose()]  # orientation defaults to identity
-        self._progress = Clock()
+        self._progress = raw_cdr.ClockWriter()
         self._markers_pub = self.create_publisher(PoseArray, MARKERS_TOPIC, qos.stream())
         self._progress_pub = self.create_publisher(Clock, PROGRESS_TOPIC, qos.stream(depth=10))
         self._sub = self.create_subscription(Odometry, ODOM_TOPIC, self._on_odom, qos.stream(),
@@ -107,8 +107,7 @@ class MocapNode(Node):
         """Publish the newest fully processed state stamp, if it moved since the last report."""
         if self._last_accepted_ns > self._reported_ns:
             self._reported_ns = self._last_accepted_ns
-            stamps.to_msg(self._reported_ns, self._progress.clock)
-            self._progress_pub.publish(self._progress)
+            self._progress_pub.publish(self._progress.pack(self._reported_ns))
 
     def _publish(self, sample: MarkerSample) -> None:
         stamps.to_msg(sample.t_ns, self._markers.header.stamp)

@@ -19,7 +19,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
-from ssm_common import qos, spin, stamps
+from ssm_common import qos, raw_cdr, spin
 from ssm_common.ros_params import declare_params
 from ssm_tools.errors import BagError, repair_hint
 from ssm_tools.recorder import RecorderCore, RecorderParams
@@ -46,7 +46,7 @@ class RecorderNode(Node):
         self.core = RecorderCore(self.params)
         self._progress_pub = self.create_publisher(Clock, self.params.progress_topic,
                                                    qos.stream())
-        self._progress_msg = Clock()
+        self._progress_msg = raw_cdr.ClockWriter()
         self._draining = False
         for spec in self.core.specs.values():
             profile = qos.latched() if spec.latched else qos.stream()
@@ -59,8 +59,7 @@ class RecorderNode(Node):
     def _publish_progress(self, t_ns: int) -> None:
         if self._draining:
             return  # stopping: no more progress, so a lockstep plant stops producing
-        stamps.to_msg(t_ns, self._progress_msg.clock)
-        self._progress_pub.publish(self._progress_msg)
+        self._progress_pub.publish(self._progress_msg.pack(t_ns))
 
     def _tick(self) -> None:
         """Wall-clock timer: flush an old chunk; report progress the step cadence missed."""

@@ -25,7 +25,7 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
-from ssm_common import named_values, odom_cdr, qos, spin, stamps
+from ssm_common import named_values, odom_cdr, qos, raw_cdr, spin
 from ssm_common.params import ParameterError
 from ssm_common.ros_params import declare_params, watch_params
 from ssm_vehicle_sim.core.errors import CommandError
@@ -54,19 +54,24 @@ def tyre_values(out: PlantOutput) -> tuple[float, ...]:
             float(out.friction_case), float(out.drive_enabled))
 
 
-def command_from_msg(msg: JointState) -> tuple[int, Command]:
-    """(stamp [ns], Command) of a ``/ssm/controller/command`` message.
+def command_from_cdr(data: bytes) -> tuple[int, Command]:
+    """(stamp [ns], Command) of a serialized ``/ssm/controller/command`` JointState.
 
     Raises:
-        CommandError: a joint is missing or a value is not finite / out of range.
+        CommandError: not a JointState, a joint is missing, or a value is not finite /
+            out of range.
     """
+    try:
+        msg = raw_cdr.read_joint_state(data)
+    except raw_cdr.CdrDecodeError as exc:
+        raise CommandError(str(exc)) from None
     values = dict(zip(msg.name, msg.position))
     try:
         arm, steer, drive = values['camera_arm'], values['rear_steer'], values['rear_drive']
     except KeyError as exc:
         raise CommandError(f'command lacks joint {exc.args[0]!r}; expected camera_arm, rear_steer, '
                            f'rear_drive in name[] with their values in position[]') from None
-    return stamps.from_msg(msg.header.stamp), Command(arm, steer, drive)
+    return msg.t_ns, Command(arm, steer, drive)
 
 
 class VehicleSimNode(Node):
@@ -89,18 +94,20 @@ class VehicleSimNode(Node):
         self.pub_joints = self.create_publisher(JointState, '/ssm/vehicle/joint_states', stream)
         self.pub_tyres = self.create_publisher(JointState, '/ssm/vehicle/tyre_state', stream)
         self.pub_status = self.create_publisher(JointState, '/ssm/vehicle/status', qos.latched())
-        self.create_subscription(JointState, COMMAND_TOPIC, self._on_command, stream)
+        # the 1 kHz inputs and outputs are serialized CDR (ssm_common.raw_cdr, odom_cdr): no
+        # rclpy message conversion on the hot path
+        self.create_subscription(JointState, COMMAND_TOPIC, self._on_command, stream, raw=True)
         self.followers = FollowerGate(p.ros.followers, p.sim.follower_window_steps * STEP_NS)
         for topic in p.ros.followers:
-            self.create_subscription(Clock, topic, self._follower_callback(topic), qos.stream(100))
+            self.create_subscription(Clock, topic, self._follower_callback(topic), qos.stream(100),
+                                     raw=True)
         self.start_gate = StartGate(p.ros.wait_for_nodes)
         watch_params(self, lambda: self.params, self._refuse_change)
 
-        self._clock_msg = Clock()
+        self._clock_cdr = raw_cdr.ClockWriter()  # not _clock: rclpy.Node owns that name
         self._odom = odom_cdr.OdomWriter('course', 'base_link')
-        self._joints = JointState()
-        self._joints.name = ['camera_arm', 'rear_steer']
-        self._tyres = named_values.make(TYRE_CHANNELS)
+        self._joints = raw_cdr.JointStateWriter(('camera_arm', 'rear_steer'), velocity=True)
+        self._tyres = raw_cdr.JointStateWriter(TYRE_CHANNELS)
         self._status = named_values.make(STATUS_CHANNELS)
         self.course = p.course.build()
         self.laps = LapCounter(self.course)
@@ -144,9 +151,9 @@ class VehicleSimNode(Node):
             self._rt_timer = self.create_timer(0.001, self._realtime_tick)
 
     # --- inputs -----------------------------------------------------------------------
-    def _on_command(self, msg: JointState) -> None:
+    def _on_command(self, data: bytes) -> None:
         try:
-            t_ns, cmd = command_from_msg(msg)
+            t_ns, cmd = command_from_cdr(data)
             if t_ns % STEP_NS:
                 raise CommandError(f'command stamp {t_ns} ns is not on the 1 ms frame grid')
             self.schedule.add(t_ns // STEP_NS, cmd)
@@ -159,8 +166,13 @@ class VehicleSimNode(Node):
             self._advance()
 
     def _follower_callback(self, topic: str):
-        def on_progress(msg: Clock) -> None:
-            self.followers.update(topic, stamps.from_msg(msg.clock))
+        def on_progress(data: bytes) -> None:
+            try:
+                t_ns = raw_cdr.clock_ns(data)
+            except raw_cdr.CdrDecodeError as exc:
+                self.get_logger().warning(f'{topic}: {exc}', throttle_duration_sec=1.0)
+                return
+            self.followers.update(topic, t_ns)
             if self.lockstep and self.started:
                 self._advance()
         return on_progress
@@ -276,21 +288,13 @@ class VehicleSimNode(Node):
     # --- outputs ----------------------------------------------------------------------
     def _publish(self, out: PlantOutput) -> None:
         t = out.t_ns
-        stamps.to_msg(t, self._clock_msg.clock)
-        self.pub_clock.publish(self._clock_msg)
-
-        # serialized directly (same CDR as the message; see ssm_common.odom_cdr): ~15 us less
+        self.pub_clock.publish(self._clock_cdr.pack(t))
         qx, qy, qz, qw = yaw_to_quaternion(out.theta)
         self.pub_odom.publish(self._odom.pack(t, out.x, out.y, qx, qy, qz, qw,
                                               out.v_forward, out.v_left, out.omega))
-
-        j = self._joints
-        stamps.to_msg(t, j.header.stamp)
-        j.position = [out.arm_angle, out.steer_angle]
-        j.velocity = [out.arm_rate, out.steer_rate]
-        self.pub_joints.publish(j)
-
-        self.pub_tyres.publish(named_values.fill(self._tyres, t, tyre_values(out)))
+        self.pub_joints.publish(self._joints.pack(t, (out.arm_angle, out.steer_angle),
+                                                  (out.arm_rate, out.steer_rate)))
+        self.pub_tyres.publish(self._tyres.pack(t, tyre_values(out)))
         if not all(map(math.isfinite, (out.x, out.y, out.theta))):
             self.stop.fail(f'state became non-finite at t = {t / 1e9:.3f} s')
         self._track_laps(out)
