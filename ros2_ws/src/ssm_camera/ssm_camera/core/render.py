@@ -81,7 +81,8 @@ class Renderer:
         self._mid_x = 0.5 * (course.left_centre_x + course.right_centre_x)
         self._mid_y = course.centre_y
         self._half_len = np.float32(0.5 * course.straight_length)
-        self._radius = np.float32(course.radius)
+        # the float32 radius, as a Python float for cv2.absdiff (its cv::Scalar is cast back)
+        self._radius = float(np.float32(course.radius))
         # tape gaps: centreline samples of every gap (5 mm apart) and the camera's reach on the
         # floor, to skip the progress test when no gap is in view
         reach = float(np.max(np.hypot(rays.x, rays.y)[rays.valid])) if valid.any() else 0.0
@@ -140,8 +141,7 @@ class Renderer:
         np.maximum(ax, 0.0, out=ax)
         np.copyto(self._py_flat, py)
         dist = cv2.magnitude(ax, self._py_flat, self._dist)  # distance to the centre segment [m]
-        dist -= self._radius
-        np.abs(dist, out=dist)                # |d| to the centreline [m]
+        cv2.absdiff(dist, self._radius, dist)  # |d| = |dist - R| to the centreline [m]
         ov = np.subtract(self._reach, dist, out=self._overlap)
         np.minimum(ov, self._cap, out=ov)
         np.maximum(ov, 0.0, out=ov)
