@@ -172,3 +172,15 @@ def test_any_bytes_decode_or_raise_cdr_decode_error(data):
             reader(data)
         except raw_cdr.CdrDecodeError:
             pass
+
+
+@settings(max_examples=100, deadline=None)
+@given(t=STAMPS, frame=TEXT, points=st.lists(st.tuples(FLOATS, FLOATS, FLOATS), min_size=0, max_size=4))
+def test_pose_array_writer_gives_canonical_bytes(t, frame, points):
+    mine = raw_cdr.PoseArrayWriter(frame, len(points)).pack(t, points)
+    pose, point, quat = (TS.types[f'geometry_msgs/msg/{n}'] for n in ('Pose', 'Point', 'Quaternion'))
+    poses = [pose(position=point(x=x, y=y, z=z), orientation=quat(x=0.0, y=0.0, z=0.0, w=1.0))
+             for x, y, z in points]
+    assert mine == _canonical(t, frame, 'geometry_msgs/msg/PoseArray', poses=poses)
+    with pytest.raises(ValueError, match='poses got'):
+        raw_cdr.PoseArrayWriter(frame, len(points)).pack(t, points + [(0.0, 0.0, 0.0)])

@@ -10,8 +10,9 @@ rate from ~980 to ~1530 steps/s (docs/BENCHMARK.md). The bytes are exactly what
 them), so every other reader (the recorder, ``ros2 topic echo``, rosbags, Foxglove) sees no
 difference, and the readers accept any standard publisher (e.g. a real camera driver).
 
-Types: ``sensor_msgs/JointState``, ``sensor_msgs/Image``, ``rosgraph_msgs/Clock``
-(``nav_msgs/Odometry`` is in :mod:`ssm_common.odom_cdr`).
+Types: ``sensor_msgs/JointState``, ``sensor_msgs/Image``, ``rosgraph_msgs/Clock``,
+``geometry_msgs/PoseArray`` (written only); ``nav_msgs/Odometry`` is in
+:mod:`ssm_common.odom_cdr`.
 
 Layout (XCDR1 / plain CDR): a 4-byte encapsulation header (``00 01`` little endian, ``00 00``
 big endian, then two option bytes), then the fields in declaration order, each aligned to
@@ -160,6 +161,39 @@ class ImageWriter:
             raise ValueError(f'image data has {len(data)} bytes, expected {self.size}')
         _STAMP_LE.pack_into(self._head, 4, *_stamp(t_ns))
         return bytes(self._head) + bytes(data)
+
+
+class PoseArrayWriter:
+    """Serialized ``geometry_msgs/PoseArray`` of ``count`` positions with identity orientation."""
+
+    def __init__(self, frame_id: str, count: int) -> None:
+        b = _Builder()
+        b.header(frame_id)
+        b.u32(count)
+        if count:
+            b.align(8)  # as for any sequence: no padding after an empty one
+        self._poses_at = len(b.buf)
+        b.buf += struct.pack('<7d', 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0) * count
+        self._buf = b.buf
+        self._count = count
+        self._point = struct.Struct('<3d')
+
+    def pack(self, t_ns: int, positions: Sequence[Sequence[float]]) -> bytes:
+        """The message at ``t_ns`` [ns] with ``positions[i] = (x, y, z)`` [m] of pose i.
+
+        Raises:
+            ValueError: a negative time or not ``count`` positions of three values.
+        """
+        if len(positions) != self._count:
+            raise ValueError(f'PoseArray of {self._count} poses got {len(positions)} positions')
+        buf = self._buf
+        _STAMP_LE.pack_into(buf, 4, *_stamp(t_ns))
+        try:
+            for i, xyz in enumerate(positions):
+                self._point.pack_into(buf, self._poses_at + 56 * i, *xyz)
+        except struct.error as exc:
+            raise ValueError(f'a position needs (x, y, z): {exc}') from None
+        return bytes(buf)
 
 
 # --- reading --------------------------------------------------------------------------

@@ -16,13 +16,13 @@ from __future__ import annotations
 import sys
 from typing import Any
 
-from geometry_msgs.msg import Pose, PoseArray
+from geometry_msgs.msg import PoseArray
 from nav_msgs.msg import Odometry
 from rclpy.context import Context
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
-from ssm_common import odom_cdr, qos, raw_cdr, spin, stamps
+from ssm_common import odom_cdr, qos, raw_cdr, spin
 from ssm_common.planar import body_to_course, yaw_from_quaternion
 from ssm_common.ros_params import declare_params
 from ssm_mocap.core import (ExportError, MarkerSample, MocapEmulator, MocapParams,
@@ -66,9 +66,7 @@ class MocapNode(Node):
                               if self.params.export_path else None)
         except ExportError as exc:
             raise spin.NodeFailure(str(exc)) from exc
-        self._markers = PoseArray()
-        self._markers.header.frame_id = FRAME_ID
-        self._markers.poses = [Pose(), Pose()]  # orientation defaults to identity
+        self._markers = raw_cdr.PoseArrayWriter(FRAME_ID, 2)  # serialized, identity orientation
         self._progress = raw_cdr.ClockWriter()
         self._markers_pub = self.create_publisher(PoseArray, MARKERS_TOPIC, qos.stream())
         self._progress_pub = self.create_publisher(Clock, PROGRESS_TOPIC, qos.stream(depth=10))
@@ -110,10 +108,7 @@ class MocapNode(Node):
             self._progress_pub.publish(self._progress.pack(self._reported_ns))
 
     def _publish(self, sample: MarkerSample) -> None:
-        stamps.to_msg(sample.t_ns, self._markers.header.stamp)
-        for pose, (x, y, z) in zip(self._markers.poses, sample.positions.tolist()):
-            pose.position.x, pose.position.y, pose.position.z = x, y, z
-        self._markers_pub.publish(self._markers)
+        self._markers_pub.publish(self._markers.pack(sample.t_ns, sample.positions.tolist()))
         if self._exporter is not None:
             try:
                 self._exporter.write(sample)
