@@ -152,8 +152,8 @@ class TapeDetector:
         # weights: grey level above the floor (+ noise margin), so partly covered edge pixels
         # count with their coverage and the centroid is unbiased
         level = float(floor_mean[0, 0]) + d.noise_margin * float(floor_std[0, 0])
-        weights = cv2.LUT(band, self._floor_lut(min(255, int(math.ceil(level)))))
-        sums = weights.astype(np.float32) @ self._cols        # per row: [sum w, sum w*u]
+        weights = cv2.LUT(band, self._floor_lut(min(255, int(math.ceil(level)))))  # float32
+        sums = weights @ self._cols                           # per row: [sum w, sum w*u]
         sums *= stripe[:, None]
         moments = (sums.T @ self._vpow).tolist()              # [[sum w dv^k], [sum w u dv^k]]
         fit = _fit(moments[0], moments[1], d.fit_order)
@@ -168,9 +168,11 @@ class TapeDetector:
         return Detection(True, offset, bearing, math.atan(slope), quality, n, float(thr), contrast)
 
     def _floor_lut(self, level: int) -> np.ndarray:
+        """``max(I - level, 0)`` for I = 0..255, as float32 (cv2.LUT then gives float32 weights,
+        the exact integers the uint8 table gave, without a separate conversion pass)."""
         lut = self._luts.get(level)
         if lut is None:
-            lut = np.clip(np.arange(256) - level, 0, 255).astype(np.uint8)
+            lut = np.clip(np.arange(256) - level, 0, 255).astype(np.uint8).astype(np.float32)
             self._luts[level] = lut
         return lut
 
