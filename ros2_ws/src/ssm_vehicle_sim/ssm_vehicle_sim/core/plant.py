@@ -78,6 +78,18 @@ class PlantOutput:
     drift_armed: int = 1         # 1 when the drift trigger may fire (0 after a slip, see friction)
 
 
+assert not hasattr(PlantOutput, '__post_init__'), '_new_output would skip __post_init__'
+
+
+def _new_output(**values: float) -> PlantOutput:
+    """``PlantOutput(**values)`` without the frozen ``__init__``'s 34 ``object.__setattr__``
+    calls (a third of ``Plant.output``, which runs every step). ``values`` names every field
+    (tests/unit/vehicle_sim/test_plant_output.py); the object is the same frozen dataclass."""
+    out = object.__new__(PlantOutput)
+    out.__dict__.update(values)
+    return out
+
+
 class Plant:
     """The simulated vehicle (see module docstring).
 
@@ -167,19 +179,21 @@ class Plant:
         if self._output is not None:
             return self._output
         x, y, th, vx, vy, w = self.state
-        e = self.dynamics.evaluate(self.state, self.inputs())
+        # the fields of dynamics.Evaluation, as the plain tuple evaluate() wraps
+        (_, _, _, front_slip, rear_slip, front_lateral, rear_lateral, drive_force, rear_friction,
+         front_axle_speed, rear_axle_speed, _) = self.dynamics._evaluate(self.state, self.inputs())
         c, s = math.cos(th), math.sin(th)
         lf, lr = self.dynamics.l_f, self.dynamics.l_r
         arm, steer = self.arm, self.steering
-        self._output = PlantOutput(
+        self._output = _new_output(
             t_ns=self.t_ns, x=x, y=y, theta=th, vx=vx, vy=vy, omega=w,
             v_forward=vx * c + vy * s, v_left=-vx * s + vy * c,
             arm_angle=arm.measured_angle, arm_rate=arm.servo.rate,
             steer_angle=steer.measured_angle, steer_rate=steer.servo.rate,
-            front_slip=e.front_slip, rear_slip=e.rear_slip,
-            front_lateral_force=e.front_lateral, rear_lateral_force=e.rear_lateral,
-            rear_friction_force=e.rear_friction, drive_force=e.drive_force,
-            front_axle_speed=e.front_axle_speed, rear_axle_speed=e.rear_axle_speed,
+            front_slip=front_slip, rear_slip=rear_slip,
+            front_lateral_force=front_lateral, rear_lateral_force=rear_lateral,
+            rear_friction_force=rear_friction, drive_force=drive_force,
+            front_axle_speed=front_axle_speed, rear_axle_speed=rear_axle_speed,
             friction_case=self.friction.case, drive_enabled=1 if self.drive > 0.0 else 0,
             k=self._k, front_x=x + lf * c, front_y=y + lf * s, rear_x=x - lr * c, rear_y=y - lr * s,
             arm_angle_true=arm.angle, steer_angle_true=steer.angle,
