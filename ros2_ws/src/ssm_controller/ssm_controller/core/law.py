@@ -72,6 +72,14 @@ def _clamp(value: float, limit: float) -> float:
     return min(limit, max(-limit, value))
 
 
+def _check_angles(arm_measured: float, steer_measured: float) -> None:
+    """Raise MeasurementError unless both angles are finite real numbers [rad] (not bool)."""
+    for name, value in (('arm_measured', arm_measured), ('steer_measured', steer_measured)):
+        if (isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer))
+                or not math.isfinite(value)):
+            raise MeasurementError(f'{name} = {value!r} is not a finite angle [rad]')
+
+
 class SsmController:
     """Sensor steering mechanism controller for the rear-steering car.
 
@@ -126,10 +134,9 @@ class SsmController:
             ImageError: (subclasses) the frame is empty, of the wrong size or not mono8.
         """
         t_ns = self._check_stamp(t_ns)
-        for name, value in (('arm_measured', arm_measured), ('steer_measured', steer_measured)):
-            if (isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer))
-                    or not math.isfinite(value)):
-                raise MeasurementError(f'{name} = {value!r} is not a finite angle [rad]')
+        if not (type(arm_measured) is float and type(steer_measured) is float  # the usual case
+                and math.isfinite(arm_measured) and math.isfinite(steer_measured)):
+            _check_angles(arm_measured, steer_measured)
         arm_measured = float(arm_measured)
         steer_measured = float(steer_measured)
         det = self.detector.detect(image)
