@@ -81,7 +81,7 @@ class PlantOutput:
 assert not hasattr(PlantOutput, '__post_init__'), '_new_output would skip __post_init__'
 
 
-def _new_output(**values: float) -> PlantOutput:
+def _new_output(**values: object) -> PlantOutput:
     """``PlantOutput(**values)`` without the frozen ``__init__``'s 34 ``object.__setattr__``
     calls (a third of ``Plant.output``, which runs every step). ``values`` names every field
     (tests/unit/vehicle_sim/test_plant_output.py); the object is the same frozen dataclass."""
@@ -151,8 +151,8 @@ class Plant:
             steering.advance(t)
             arm.advance()
             delta = steering.angle
-            # friction case from the state at t, then RK4 of the body (see core.body_step):
-            # rk4_step(lambda y: dynamics.derivative(y, self.inputs()), state, dt)
+            # the friction case from the state at t, then the RK4 step of the body under it:
+            # bit for bit rk4_step(lambda y: dynamics.derivative(y, self.inputs()), state, dt)
             state = substep(state, cos(delta), sin(delta), drive, t, dt)
         self.state = state
         self._k += 1
