@@ -24,6 +24,9 @@ FIGURES = {
     'components': ('render_us_per_frame', 'detect_us_per_frame', 'plant_us_per_sim_ms',
                    'recorder_msgs_per_s', 'recorder_mb_per_s'),
     'headless': ('rtf', 'rtf_cpu', 'wall_s'),
+    'floor': ('steps_per_s', 'rtf_bound', 'cpu_per_sim_s', 'cpu_us_per_step.plant',
+              'cpu_us_per_step.camera', 'cpu_us_per_step.controller', 'cpu_us_per_step.mocap',
+              'cpu_us_per_step.recorder'),
 }
 
 
@@ -53,3 +56,9 @@ def test_short_bench_writes_every_figure_and_compares(tmp_path):
     assert 'compared with' in res2.stdout
     moved = json.loads((tmp_path / 'b2' / 'bench.json').read_text())['compare']['moved']
     assert isinstance(moved, list)
+
+
+def test_floor_refuses_a_run_too_short_to_measure():
+    res = subprocess.run([sys.executable, '-m', 'ssm_tools.bench_floor', '--steps', '5'],
+                         capture_output=True, text=True, timeout=60, stdin=subprocess.DEVNULL)
+    assert res.returncode == 2 and '--steps must be at least 10, got 5' in res.stderr

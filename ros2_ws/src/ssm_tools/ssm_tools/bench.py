@@ -17,7 +17,10 @@ Sections (each figure is the median of ``--repeat`` runs, with min and max):
   step lag, share of steps more than 2 ms behind the wall clock;
 * ``components``: in-process render / detect us per frame, plant us per sim ms, recorder
   messages/s and MB/s;
-* ``headless``: real-time factor of the core loop without ROS (``ssm_tools.headless``).
+* ``headless``: real-time factor of the core loop without ROS (``ssm_tools.headless``);
+* ``floor``: the messaging floor (``ssm_tools.bench_floor``): five processes with the
+  graph's topics, QoS and message sizes but no computing; its lockstep rate bounds what the
+  graph can reach on this machine with rclpy + Fast DDS.
 
 Targets are reported (PASS / FAIL column, on the median; counts that must be zero on the
 worst repetition), never asserted; exit code 0 unless a run could
@@ -35,7 +38,7 @@ import time
 from datetime import datetime
 from pathlib import Path
 
-from ssm_tools import bench_graph, bench_parts
+from ssm_tools import bench_floor, bench_graph, bench_parts
 
 #: (section, figure) -> (comparison, threshold, text)
 TARGETS = {
@@ -51,9 +54,10 @@ TARGETS = {
     ('headless', 'rtf'): ('>=', 4.0, 'headless >= 4x real time'),
 }
 #: figures where a larger value is better (for the --compare wording)
-HIGHER_IS_BETTER = ('rtf', 'rtf_cpu', 'camera_rate_hz', 'recorder_msgs_per_s', 'recorder_mb_per_s')
+HIGHER_IS_BETTER = ('rtf', 'rtf_cpu', 'camera_rate_hz', 'recorder_msgs_per_s', 'recorder_mb_per_s',
+                    'steps_per_s', 'rtf_bound')
 MOVE = 0.10
-SECTIONS = ('lockstep', 'compose', 'realtime', 'components', 'headless')
+SECTIONS = ('lockstep', 'compose', 'realtime', 'components', 'headless', 'floor')
 
 
 def machine() -> dict:
@@ -209,6 +213,13 @@ def run(args) -> dict:
         if 'headless' in sections:
             samples['headless'].append(bench_parts.headless_figures(args.scenario, args.duration, args.seed))
             _log(f'headless {i + 1}/{args.repeat}: {samples["headless"][-1]}')
+        if 'floor' in sections:
+            try:
+                samples['floor'].append(bench_floor.floor_figures(int(round(args.duration * 1000))))
+                raw['floor'].append({'exit_code': 0, **samples['floor'][-1]})
+            except RuntimeError as exc:
+                raw['floor'].append({'exit_code': 1, 'error': str(exc)})
+            _log(f'floor {i + 1}/{args.repeat}: {raw["floor"][-1]}')
     result = {'out': str(out), 'machine': {**machine(), 'loadavg_start': load_start}, 'command': ['scripts/bench'] + list(args.argv),
               'settings': {'repeat': args.repeat, 'duration': args.duration, 'realtime_duration': rt_dur,
                            'scenario': args.scenario, 'seed': args.seed, 'realtime_compose': args.realtime_compose,

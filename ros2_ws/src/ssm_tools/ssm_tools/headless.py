@@ -1,7 +1,7 @@
 """The graph's cores in one Python loop, without ROS: same results as a lockstep run.
 
     python -m ssm_tools.headless [--scenario high_speed] [--duration 5 | --laps 3] [--seed 3]
-                                 [--param NODE.NAME=VALUE ...] [--odom-out odom.npy]
+                                 [--param NODE.NAME=VALUE ...] [--json]
 
 The plant (``ssm_vehicle_sim.core.plant.Plant``), renderer (``ssm_camera.core.render``),
 controller (``ssm_controller.core.law.SsmController``) and mocap (``ssm_mocap.core``) are
