@@ -46,6 +46,18 @@ def test_lockstep_without_controller_fails_naming_the_command_topic():
     assert waited < timeout + 5.0
 
 
+def test_a_node_that_never_appears_fails_the_start_naming_it():
+    """A graph that never completes (a node not started, another domain, lost discovery) ends
+    after ros.start_timeout with the missing node's name, instead of waiting for ever."""
+    with graph(VehicleSimNode, '-p', 'ros.wait_for_nodes:=[fault_driver, no_such_node]',
+               '-p', f'ros.followers:=[{PROGRESS}]', '-p', 'ros.executor:=single_threaded',
+               '-p', 'ros.start_timeout:=1.0') as (node, _d, ex, stop):
+        spin_until(ex, stop.event.is_set, 'the plant to give up starting', limit_s=15)
+        assert stop.failure is not None and 'ros.start_timeout' in stop.failure, stop.failure
+        assert 'nodes not seen: no_such_node' in stop.failure and 'fault_driver' in stop.failure
+        assert not node.started and node.plant.k == 0
+
+
 def test_lockstep_with_a_silent_follower_fails_naming_it():
     with graph(VehicleSimNode, *BASE, '-p', 'sim.lockstep_timeout:=0.6',
                '-p', 'sim.follower_window_steps:=20') as (node, driver, ex, stop):

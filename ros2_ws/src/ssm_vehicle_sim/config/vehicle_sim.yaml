@@ -65,6 +65,7 @@ vehicle_sim:
       max_speed: 20.0   # the run fails as diverged above this CG speed [m/s]
     ros:
       wait_for_nodes: ['camera', 'controller', 'mocap']   # nodes that must be present before sim time starts
+      start_timeout: 60.0   # longest wall-clock wait for wait_for_nodes; then the node fails naming the nodes it has not seen [s]
       followers: ['/ssm/mocap/progress']   # progress topics of followers the plant may not outrun
       executor: 'events'   # rclpy executor of the node
     initial:

@@ -117,7 +117,7 @@ class VehicleSimNode(Node):
         self.started = False
         self.finished = False
         self.halted = False  # stopped by a signal: no more steps, the run is not complete
-        self._last_progress_wall = time.monotonic()
+        self._last_progress_wall = self._created_wall = time.monotonic()
         self._rt_start_ns = 0
         self.rt_late_steps = 0
         self.rt_worst_lag_ns = 0
@@ -138,6 +138,15 @@ class VehicleSimNode(Node):
     def _try_start(self) -> None:
         present = {name for name, _ns in self.get_node_names_and_namespaces()}
         if not self.start_gate.ready(present):
+            waited = time.monotonic() - self._created_wall
+            missing = ', '.join(self.start_gate.missing(present))
+            hint = (f'nodes not seen: {missing} (seen: {", ".join(sorted(present)) or "none"}); are '
+                    f'they running, in this ROS_DOMAIN_ID and discovery range?')
+            if waited > self.params.ros.start_timeout:
+                self._start_timer.cancel()
+                self.stop.fail(f'graph incomplete after {waited:.1f} s (ros.start_timeout): {hint}')
+            elif waited > 5.0:
+                self.get_logger().warning(f'waiting for the graph: {hint}', throttle_duration_sec=5.0)
             return
         self._start_timer.cancel()
         self.started = True

@@ -179,6 +179,9 @@ class RosParams:
 
     wait_for_nodes: tuple[str, ...] = param(('camera', 'controller', 'mocap'),
                                             'nodes that must be present before sim time starts')
+    start_timeout: float = param(60.0, 'longest wall-clock wait for wait_for_nodes; then the node '
+                                 'fails naming the nodes it has not seen', unit='s', low=1.0,
+                                 high=3600.0)
     followers: tuple[str, ...] = param(('/ssm/mocap/progress',),
                                        'progress topics of followers the plant may not outrun')
     executor: str = param('events', 'rclpy executor of the node', choices=('events', 'single_threaded'))
