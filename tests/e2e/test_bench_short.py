@@ -62,3 +62,21 @@ def test_floor_refuses_a_run_too_short_to_measure():
     res = subprocess.run([sys.executable, '-m', 'ssm_tools.bench_floor', '--steps', '5'],
                          capture_output=True, text=True, timeout=60, stdin=subprocess.DEVNULL)
     assert res.returncode == 2 and '--steps must be at least 10, got 5' in res.stderr
+
+
+@pytest.mark.parametrize('bad', [['--compare', '/nonexistent/bench.json'], ['--repeat', '0'],
+                                 ['--duration', '-1']])
+def test_bad_arguments_are_refused_before_any_run(tmp_path, bad):
+    if bad[0] == '--compare':
+        garbage = tmp_path / 'bench.json'
+        garbage.write_text('{"not": "a bench"')
+        for path in ('/nonexistent/bench.json', str(garbage)):
+            res = subprocess.run([sys.executable, '-m', 'ssm_tools.bench', '--compare', path,
+                                  '--out', str(tmp_path / 'b')], capture_output=True, text=True,
+                                 timeout=60, stdin=subprocess.DEVNULL)
+            assert res.returncode == 2 and 'not a readable bench.json' in res.stderr, res.stderr
+        assert not (tmp_path / 'b').exists()
+        return
+    res = subprocess.run([sys.executable, '-m', 'ssm_tools.bench', *bad, '--out', str(tmp_path / 'b')],
+                         capture_output=True, text=True, timeout=60, stdin=subprocess.DEVNULL)
+    assert res.returncode == 2 and '--repeat must be >= 1' in res.stderr, res.stderr

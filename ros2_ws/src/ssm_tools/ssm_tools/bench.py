@@ -169,6 +169,16 @@ def parse_args(argv):
     ap.add_argument('--launch-arg', action='append', default=[], metavar='ARG',
                     help='extra launcher argument for the graph runs (repeatable)')
     args = ap.parse_args(argv)
+    if args.compare:  # checked before minutes of runs, not after
+        try:
+            old = json.loads(Path(args.compare).read_text())
+            if not isinstance(old, dict) or not isinstance(old.get('figures'), dict):
+                raise ValueError('no "figures" object')
+        except (OSError, ValueError) as exc:
+            ap.error(f'--compare {args.compare}: not a readable bench.json ({exc})')
+        args.compare_data = old
+    if args.repeat < 1 or args.duration <= 0:
+        ap.error(f'--repeat must be >= 1 and --duration > 0 (got {args.repeat}, {args.duration})')
     if args.short:
         args.repeat, args.duration = 1, min(args.duration, 2.0)
         args.realtime_duration = min(args.realtime_duration or 2.0, 2.0)
@@ -250,8 +260,7 @@ def main(argv: list[str] | None = None) -> int:
     result = run(args)
     out_json = Path(args.json) if args.json else Path(result['out']) / 'bench.json'
     if args.compare:
-        old = json.loads(Path(args.compare).read_text())
-        result['compare'] = {'against': str(args.compare), 'moved': compare(result, old)}
+        result['compare'] = {'against': str(args.compare), 'moved': compare(result, args.compare_data)}
     out_json.parent.mkdir(parents=True, exist_ok=True)
     out_json.write_text(json.dumps(result, indent=1))
     m = result['machine']
