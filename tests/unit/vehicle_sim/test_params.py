@@ -63,7 +63,7 @@ def test_ranges_and_types_are_enforced():
             replace_flat(VehicleSimParams(), {name: value})
     p = VehicleSimParams()
     assert p.sim.clock_mode == 'lockstep' and p.sim.control_latency_steps == 1
-    assert p.sim.lockstep_timeout == 10.0 and p.sim.follower_window_steps == 200
+    assert p.sim.lockstep_timeout == 10.0 and p.sim.follower_window_steps == 25
     assert p.sim.duration == 0.0 and p.sim.substeps == 10
 
 

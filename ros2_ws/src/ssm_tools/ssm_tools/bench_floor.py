@@ -11,7 +11,7 @@ Per step k (stamp ``k`` ms): plant -> /clock, odom, joint_states, tyre_state; ca
 odom + joint_states of k -> image (16 kB); controller, on image + joint_states -> command
 (and a log every 10 frames); mocap, on odom -> markers at 240 Hz, progress every 10; recorder
 takes all six 1 kHz streams and reports progress every 10. The plant steps k once command
-k - 1 is there and both followers are within 200 steps.
+k - 1 is there and both followers are within 25 steps (the graph's ``sim.follower_window_steps``).
 
     python -m ssm_tools.bench_floor --steps 5000      # prints one JSON line of figures
 """
@@ -25,7 +25,7 @@ import time
 
 PREFIX = '/ssm_floor'
 STEPS_NS = 1_000_000
-WINDOW = 200
+WINDOW = 25
 PROGRESS_EVERY = 10
 ROLES = ('camera', 'controller', 'mocap', 'recorder')
 START_TIMEOUT_S = 30.0

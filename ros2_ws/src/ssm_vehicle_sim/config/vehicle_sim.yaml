@@ -58,7 +58,7 @@ vehicle_sim:
       physics_step: 0.0001   # RK4 substep; must divide 1 ms exactly [s]
       control_latency_steps: 1   # d: a command answering frame j acts from step j + d
       lockstep_timeout: 10.0   # longest wall-clock wait for a command or a follower [s]
-      follower_window_steps: 200   # how many steps followers may lag behind the plant
+      follower_window_steps: 25   # how many steps followers may lag behind the plant (a short window keeps queues short: measured faster than 200)
       duration: 0.0   # simulated time of a run (0: until stopped) [s]
       laps: 0   # end the run once the front axle has completed this many laps (0: no lap limit)
       realtime_factor: 1.0   # realtime mode: simulated seconds per wall second

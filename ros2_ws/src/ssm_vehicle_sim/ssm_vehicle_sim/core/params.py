@@ -152,7 +152,8 @@ class SimParams:
                                        low=1, high=100)
     lockstep_timeout: float = param(10.0, 'longest wall-clock wait for a command or a follower',
                                     unit='s', low=0.1, high=3600.0)
-    follower_window_steps: int = param(200, 'how many steps followers may lag behind the plant',
+    follower_window_steps: int = param(25, 'how many steps followers may lag behind the plant (a '
+                                       'short window keeps queues short: measured faster than 200)',
                                        low=1, high=999)
     duration: float = param(0.0, 'simulated time of a run (0: until stopped)', unit='s', low=0.0)
     laps: int = param(0, 'end the run once the front axle has completed this many laps (0: no lap '
