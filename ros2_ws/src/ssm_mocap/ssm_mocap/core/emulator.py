@@ -127,6 +127,13 @@ def marker_kinematics(offsets: np.ndarray, x: float, y: float, theta: float,
     return p, v
 
 
+def hermite_weights(s: float) -> tuple[float, float, float, float]:
+    """Cubic Hermite basis ``(h00, h10, h01, h11)`` at fraction ``s`` in [0, 1]."""
+    s2 = s * s
+    s3 = s2 * s
+    return 2.0 * s3 - 3.0 * s2 + 1.0, s3 - 2.0 * s2 + s, -2.0 * s3 + 3.0 * s2, s3 - s2
+
+
 def hermite(p0: np.ndarray, v0: np.ndarray, p1: np.ndarray, v1: np.ndarray,
             h: float, s: float) -> np.ndarray:
     """Cubic Hermite interpolant at fraction ``s`` in [0, 1] of an interval of ``h`` [s].
@@ -134,12 +141,7 @@ def hermite(p0: np.ndarray, v0: np.ndarray, p1: np.ndarray, v1: np.ndarray,
     ``p0, p1`` are the end positions [m], ``v0, v1`` the end velocities [m/s]. ``s = 0`` and
     ``s = 1`` return ``p0`` and ``p1`` exactly.
     """
-    s2 = s * s
-    s3 = s2 * s
-    h00 = 2.0 * s3 - 3.0 * s2 + 1.0
-    h10 = s3 - 2.0 * s2 + s
-    h01 = -2.0 * s3 + 3.0 * s2
-    h11 = s3 - s2
+    h00, h10, h01, h11 = hermite_weights(s)
     return h00 * p0 + (h10 * h) * v0 + h01 * p1 + (h11 * h) * v1
 
 
@@ -164,12 +166,7 @@ def _flat_kinematics(offsets: tuple[tuple[float, float, float], ...], x: float, 
 
 def _flat_hermite(p0: Flat, v0: Flat, p1: Flat, v1: Flat, h: float, s: float) -> Flat:
     """:func:`hermite` of six values (the same weights, products and sums in the same order)."""
-    s2 = s * s
-    s3 = s2 * s
-    h00 = 2.0 * s3 - 3.0 * s2 + 1.0
-    h10 = s3 - 2.0 * s2 + s
-    h01 = -2.0 * s3 + 3.0 * s2
-    h11 = s3 - s2
+    h00, h10, h01, h11 = hermite_weights(s)
     a, b = h10 * h, h11 * h
     return tuple(h00 * q0 + a * w0 + h01 * q1 + b * w1  # type: ignore[return-value]
                  for q0, w0, q1, w1 in zip(p0, v0, p1, v1))
