@@ -105,18 +105,20 @@ class _Role:
             self.p_tyres.publish(self.w_tyres.pack(t, (0.0,) * 10))
             self.k = k + 1
 
-    def _pair_setup(self, first: str, second: str, on_pair) -> None:
-        pending: dict[str, int] = {}
+    def _paired(self, on_pair):
+        """Callbacks ``(first, second)`` that call ``on_pair(t_ns)`` for equal stamps, as the
+        camera and the controller pair their inputs (``ssm_common.pairing.StampPairer``)."""
+        from ssm_common.pairing import StampPairer
+        pairs: StampPairer[int, int] = StampPairer()
 
-        def offer(name):
+        def offer(add):
             def callback(data) -> None:
                 self.started()
-                pending[name] = self.cdr.clock_ns(data)
-                if len(pending) == 2 and pending[first] == pending[second]:
-                    on_pair(pending[first])
-                    pending.clear()
+                t_ns = self.cdr.clock_ns(data)
+                if add(t_ns, t_ns) is not None:  # (the pairer takes None for "no item")
+                    on_pair(t_ns)
             return callback
-        return offer
+        return offer(pairs.add_a), offer(pairs.add_b)
 
     def _setup_camera(self) -> None:
         p, w = self.pub('image', 'image_raw'), self.cdr.ImageWriter('camera', 128, 128, 'mono8')
@@ -125,9 +127,9 @@ class _Role:
         def on_pair(t: int) -> None:
             p.publish(w.pack(t, pixels))
             self.done = t // STEPS_NS >= self.steps - 1
-        offer = self._pair_setup('odom', 'joints', on_pair)
-        self.sub('odom', 'odom', offer('odom'))
-        self.sub('joints', 'joint_states', offer('joints'))
+        on_odom, on_joints = self._paired(on_pair)
+        self.sub('odom', 'odom', on_odom)
+        self.sub('joints', 'joint_states', on_joints)
 
     def _setup_controller(self) -> None:
         p_cmd, p_log = self.pub('joints', 'command'), self.pub('joints', 'log')
@@ -139,9 +141,9 @@ class _Role:
             if t % (10 * STEPS_NS) == 0:
                 p_log.publish(w_log.pack(t, (0.0,) * 20))
             self.done = t // STEPS_NS >= self.steps - 1
-        offer = self._pair_setup('image', 'joints', on_pair)
-        self.sub('image', 'image_raw', offer('image'))
-        self.sub('joints', 'joint_states', offer('joints'))
+        on_image, on_joints = self._paired(on_pair)
+        self.sub('image', 'image_raw', on_image)
+        self.sub('joints', 'joint_states', on_joints)
 
     def _setup_mocap(self) -> None:
         p_markers, p_progress = self.pub('poses', 'markers'), self.pub('clock', 'mocap_progress')
