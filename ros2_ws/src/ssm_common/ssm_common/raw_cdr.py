@@ -27,6 +27,7 @@ from typing import NamedTuple, Sequence
 NS_PER_S = 1_000_000_000
 ENCAP_LE = b'\x00\x01\x00\x00'
 _STAMP_LE = struct.Struct('<iI')
+_STAMP_BE = struct.Struct('>iI')
 
 
 class CdrDecodeError(ValueError):
@@ -262,13 +263,19 @@ class _Reader:
 
 
 def clock_ns(data) -> int:
-    """Time [ns] of a serialized ``rosgraph_msgs/Clock`` (also: the stamp of any message
-    that starts with a ``std_msgs/Header``).
+    """Time [ns] of a serialized ``rosgraph_msgs/Clock``, or the stamp of any message that
+    starts with a ``std_msgs/Header`` (the first 8 bytes after the encapsulation).
 
     Raises:
-        CdrDecodeError: unknown encapsulation or too few bytes.
+        CdrDecodeError: fewer than 12 bytes, or an encapsulation that is not plain CDR.
     """
-    return _Reader(data, 'rosgraph_msgs/Clock').stamp_ns()
+    if len(data) < 12:
+        raise CdrDecodeError(f'serialized message of {len(data)} bytes is too short for a stamp')
+    kind = data[1]
+    if data[0] != 0 or kind not in (0, 1):
+        raise CdrDecodeError(f'unknown CDR encapsulation {bytes(data[:2]).hex()}')
+    sec, nsec = (_STAMP_LE if kind == 1 else _STAMP_BE).unpack_from(data, 4)
+    return sec * NS_PER_S + nsec
 
 
 class JointStateData(NamedTuple):

@@ -7,13 +7,8 @@ at bytes 4..12: ``int32 sec`` then ``uint32 nanosec``, in the byte order the hea
 """
 from __future__ import annotations
 
-import struct
-
+from ssm_common import raw_cdr
 from ssm_tools.errors import BagCorruptError
-
-_LE = struct.Struct('<iI')
-_BE = struct.Struct('>iI')
-NS_PER_S = 1_000_000_000
 
 
 def stamp_ns(data: bytes | memoryview) -> int:
@@ -22,10 +17,7 @@ def stamp_ns(data: bytes | memoryview) -> int:
     Raises:
         BagCorruptError: fewer than 12 bytes, or an encapsulation that is not plain CDR.
     """
-    if len(data) < 12:
-        raise BagCorruptError(f'serialized message of {len(data)} bytes is too short for a stamp')
-    kind = data[1]
-    if data[0] != 0 or kind not in (0, 1):
-        raise BagCorruptError(f'unknown CDR encapsulation {bytes(data[:2]).hex()}')
-    sec, nsec = (_LE if kind == 1 else _BE).unpack_from(data, 4)
-    return sec * NS_PER_S + nsec
+    try:
+        return raw_cdr.clock_ns(data)  # the one stamp reader of the project (the nodes' too)
+    except raw_cdr.CdrDecodeError as exc:
+        raise BagCorruptError(str(exc)) from None
