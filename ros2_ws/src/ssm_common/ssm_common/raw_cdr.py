@@ -35,8 +35,8 @@ class CdrDecodeError(ValueError):
 
 
 # --- writing --------------------------------------------------------------------------
-class _Builder:
-    """Little-endian CDR serializer for the few field kinds used here."""
+class CdrBuilder:
+    """Little-endian CDR serializer for the few field kinds used here (and in ``odom_cdr``)."""
 
     def __init__(self) -> None:
         self.buf = bytearray(ENCAP_LE)
@@ -74,7 +74,8 @@ class _Builder:
         self.string(frame_id)
 
 
-def _stamp(t_ns: int) -> tuple[int, int]:
+def split_stamp(t_ns: int) -> tuple[int, int]:
+    """``(sec, nanosec)`` of a ROS stamp for ``t_ns`` [ns]; ValueError when negative."""
     if t_ns < 0:
         raise ValueError(f'negative time {t_ns} ns cannot be a ROS stamp')
     return divmod(int(t_ns), NS_PER_S)
@@ -88,7 +89,7 @@ class ClockWriter:
 
     def pack(self, t_ns: int) -> bytes:
         """The message for time ``t_ns`` [ns]."""
-        _STAMP_LE.pack_into(self._buf, 4, *_stamp(t_ns))
+        _STAMP_LE.pack_into(self._buf, 4, *split_stamp(t_ns))
         return bytes(self._buf)
 
 
@@ -104,7 +105,7 @@ class JointStateWriter:
 
     def __init__(self, names: Sequence[str], frame_id: str = '', velocity: bool = False) -> None:
         n = len(names)
-        b = _Builder()
+        b = CdrBuilder()
         b.header(frame_id)
         b.u32(n)
         for name in names:
@@ -124,7 +125,7 @@ class JointStateWriter:
             ValueError: a negative time, or a wrong number of values.
         """
         buf = self._buf
-        _STAMP_LE.pack_into(buf, 4, *_stamp(t_ns))
+        _STAMP_LE.pack_into(buf, 4, *split_stamp(t_ns))
         try:
             self._values.pack_into(buf, self._position_at, *position)
             if self._velocity:
@@ -140,7 +141,7 @@ class ImageWriter:
 
     def __init__(self, frame_id: str, height: int, width: int, encoding: str,
                  bytes_per_pixel: int = 1) -> None:
-        b = _Builder()
+        b = CdrBuilder()
         b.header(frame_id)
         b.u32(height)
         b.u32(width)
@@ -160,7 +161,7 @@ class ImageWriter:
         """
         if len(data) != self.size:
             raise ValueError(f'image data has {len(data)} bytes, expected {self.size}')
-        _STAMP_LE.pack_into(self._head, 4, *_stamp(t_ns))
+        _STAMP_LE.pack_into(self._head, 4, *split_stamp(t_ns))
         return bytes(self._head) + bytes(data)
 
 
@@ -168,7 +169,7 @@ class PoseArrayWriter:
     """Serialized ``geometry_msgs/PoseArray`` of ``count`` positions with identity orientation."""
 
     def __init__(self, frame_id: str, count: int) -> None:
-        b = _Builder()
+        b = CdrBuilder()
         b.header(frame_id)
         b.u32(count)
         if count:
@@ -188,7 +189,7 @@ class PoseArrayWriter:
         if len(positions) != self._count:
             raise ValueError(f'PoseArray of {self._count} poses got {len(positions)} positions')
         buf = self._buf
-        _STAMP_LE.pack_into(buf, 4, *_stamp(t_ns))
+        _STAMP_LE.pack_into(buf, 4, *split_stamp(t_ns))
         try:
             for i, xyz in enumerate(positions):
                 self._point.pack_into(buf, self._poses_at + 56 * i, *xyz)
@@ -198,8 +199,10 @@ class PoseArrayWriter:
 
 
 # --- reading --------------------------------------------------------------------------
-class _Reader:
-    """Cursor over serialized CDR (either byte order)."""
+class CdrReader:
+    """Cursor over serialized CDR (either byte order); ``take`` reads ``fmt`` (``size``
+    bytes) at the next ``align``-aligned offset. Errors are ``CdrDecodeError`` naming
+    ``type_name``."""
 
     __slots__ = ('data', 'pos', 'end', 'type_name')
 
@@ -214,7 +217,7 @@ class _Reader:
     def error(self, why: str) -> CdrDecodeError:
         return CdrDecodeError(f'not a serialized {self.type_name} ({len(self.data)} bytes): {why}')
 
-    def _take(self, fmt: str, size: int, align: int):
+    def take(self, fmt: str, size: int, align: int):
         pos = self.pos
         pos += -(pos - 4) % align
         try:
@@ -225,14 +228,14 @@ class _Reader:
         return values
 
     def stamp_ns(self) -> int:
-        sec, nsec = self._take('iI', 8, 4)
+        sec, nsec = self.take('iI', 8, 4)
         return sec * NS_PER_S + nsec
 
     def u32(self) -> int:
-        return self._take('I', 4, 4)[0]
+        return self.take('I', 4, 4)[0]
 
     def u8(self) -> int:
-        return self._take('B', 1, 1)[0]
+        return self.take('B', 1, 1)[0]
 
     def count(self, item_size: int) -> int:
         n = self.u32()
@@ -251,9 +254,18 @@ class _Reader:
         except UnicodeDecodeError as exc:
             raise self.error(f'string is not UTF-8: {exc}') from None
 
+    def skip_string(self) -> None:
+        """Step over a string without decoding it."""
+        n = self.count(1)  # (advances past the length first)
+        self.pos += n
+
+    def skip(self, size: int) -> None:
+        """Step over ``size`` bytes (a later read past the end fails)."""
+        self.pos += size
+
     def doubles(self) -> tuple[float, ...]:
         n = self.count(8)
-        return self._take(f'{n}d', 8 * n, 8) if n else ()
+        return self.take(f'{n}d', 8 * n, 8) if n else ()
 
     def octets(self) -> memoryview:
         n = self.count(1)
@@ -295,7 +307,7 @@ def read_joint_state(data) -> JointStateData:
     Raises:
         CdrDecodeError: the bytes are not one (truncated, bad encapsulation, bad string).
     """
-    r = _Reader(data, 'sensor_msgs/JointState')
+    r = CdrReader(data, 'sensor_msgs/JointState')
     t_ns = r.stamp_ns()
     frame_id = r.string()
     names = tuple(r.string() for _ in range(r.count(5)))  # each string >= 5 bytes
@@ -321,7 +333,7 @@ def read_image(data) -> ImageData:
     Raises:
         CdrDecodeError: the bytes are not one (truncated, bad encapsulation, bad string).
     """
-    r = _Reader(data, 'sensor_msgs/Image')
+    r = CdrReader(data, 'sensor_msgs/Image')
     t_ns = r.stamp_ns()
     frame_id = r.string()
     height, width = r.u32(), r.u32()
