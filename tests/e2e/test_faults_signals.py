@@ -9,11 +9,14 @@ from __future__ import annotations
 import json
 import os
 import signal
+import subprocess
+import sys
 import time
 
 import pytest
 
 from graph_runner import ensure_stopped, next_bag_file, node_pid, start_launcher, wait_for_file_growth
+from ssm_common import spin
 from ssm_tools.bag import open_bag
 
 pytestmark = pytest.mark.e2e
@@ -93,3 +96,37 @@ def test_signal_to_one_node_ends_run_within_5s_naming_it(tmp_path, node, sig):
     assert took < STOP_LIMIT_S, f'run took {took:.2f} s to end after the signal'
     _assert_complete_bag(out)
     print(f'{node} {signal.Signals(sig).name}: launcher exit {code} after {took:.2f} s')
+
+
+_HANGS_ON_CLOSE = """
+import sys, time
+from rclpy.node import Node
+from ssm_common import spin
+
+class HangsOnClose(Node):
+    def __init__(self, context, stop):
+        super().__init__('hangs_on_close', context=context)
+        print('ready', flush=True)
+
+    def close(self):  # a shutdown that never returns (stuck in the middleware, say)
+        time.sleep(600)
+
+sys.exit(spin.run(HangsOnClose, name='hangs_on_close', args=[], signal_exit=True))
+"""
+
+
+def test_a_node_stuck_after_a_signal_ends_itself_after_the_grace():
+    """An orphaned node (launcher SIGKILLed) whose shutdown hangs must not live for ever."""
+    proc = subprocess.Popen([sys.executable, '-c', _HANGS_ON_CLOSE], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, stdin=subprocess.DEVNULL, text=True)
+    try:
+        assert proc.stdout.readline().strip() == 'ready'
+        t0 = time.monotonic()
+        proc.send_signal(signal.SIGTERM)
+        _out, err = proc.communicate(timeout=spin.STOP_GRACE_S + 30)
+        took = time.monotonic() - t0
+    finally:
+        ensure_stopped(proc)
+    assert proc.returncode == 128 + signal.SIGTERM, err
+    assert f'still not stopped {spin.STOP_GRACE_S:.0f} s after SIGTERM' in err
+    assert took >= spin.STOP_GRACE_S - 0.1, took  # not before the grace: a slow close may finish

@@ -30,6 +30,7 @@ EXIT_FAILURE = 1
 EXIT_BAD_PARAMETERS = 2
 
 EXECUTORS = ('events', 'single_threaded')
+STOP_GRACE_S = 10.0
 
 
 class NodeFailure(RuntimeError):
