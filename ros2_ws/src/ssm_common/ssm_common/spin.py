@@ -9,9 +9,15 @@ Exit codes (documented in the README): 0 finished or stopped by a signal, 1 runt
 failure (the node says why), 2 bad parameters. A node whose end is meaningful (the plant:
 0 means "the run is complete") passes ``signal_exit=True`` and exits 128 + signal number
 (130 SIGINT, 143 SIGTERM) when a signal stopped it, so its supervisor can tell the two apart.
+
+A process still alive ``STOP_GRACE_S`` after its first stop signal (shutdown stuck in the
+middleware, say) ends itself with ``os._exit(128 + signal)``: with the launcher alive it
+would have been killed after its own stop budget anyway, and an orphan (launcher killed,
+the node got SIGTERM through PR_SET_PDEATHSIG) has nobody else to do it.
 """
 from __future__ import annotations
 
+import os
 import signal
 import sys
 import threading
@@ -30,7 +36,16 @@ EXIT_FAILURE = 1
 EXIT_BAD_PARAMETERS = 2
 
 EXECUTORS = ('events', 'single_threaded')
+
+#: Longest life after the first SIGINT/SIGTERM [s]; longer than the launcher's stop budget
+#: (``ssm_tools.processes.STOP_BUDGET_S``), so a supervised stop never reaches it.
 STOP_GRACE_S = 10.0
+
+
+def _exit_if_still_alive(name: str, signum: int) -> None:
+    print(f'[{name}] error: still not stopped {STOP_GRACE_S:.0f} s after '
+          f'{signal.Signals(signum).name}; exiting without cleaning up', file=sys.stderr, flush=True)
+    os._exit(128 + signum)
 
 
 class NodeFailure(RuntimeError):
@@ -99,6 +114,10 @@ def run_nodes(make_nodes: Callable[[object, StopFlag], list[Node]], *, name: str
     stop = StopFlag()
 
     def on_signal(signum, _frame):
+        if stop.signal is None:
+            grace = threading.Timer(STOP_GRACE_S, _exit_if_still_alive, args=(name, signum))
+            grace.daemon = True
+            grace.start()
         stop.signal = signum
         stop.event.set()
 
