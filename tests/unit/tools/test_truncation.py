@@ -4,6 +4,7 @@ from __future__ import annotations
 import random
 import shutil
 import signal
+import struct
 import subprocess
 import sys
 
@@ -11,7 +12,7 @@ import pytest
 
 from ssm_tools import bag
 from ssm_tools.bag_writer import BagWriter
-from ssm_tools.errors import BagError, BagTruncatedError, MetadataMissingError, RepairError
+from ssm_tools.errors import BagCorruptError, BagError, BagTruncatedError, MetadataMissingError, RepairError
 from ssm_tools.repair import repair
 from ssm_tools.topics import TOPICS
 from tools_synth import Synth, messages_in, write_synth_bag
@@ -127,3 +128,40 @@ def test_cli_refuses_damaged_bag_with_exit_code_2(intact, tmp_path):
                          capture_output=True, text=True, timeout=60)
     assert out.returncode == 1
     assert 'BAD /ssm/vehicle/odom: 298 messages, expected 300, missing 2 in 1 gaps' in out.stdout
+
+
+def _summary_channel_schema_offset(data: bytes) -> int:
+    """File offset of the first summary Channel record's ``schema_id`` field (u16)."""
+    summary_start = struct.unpack_from('<Q', data, len(data) - 8 - 29 + 9)[0]
+    at = summary_start
+    while data[at] != 0x04:  # walk the summary's records (opcode u8, length u64, content)
+        at += 9 + struct.unpack_from('<Q', data, at + 1)[0]
+    return at + 9 + 2  # channel id (u16), then schema_id
+
+
+def _damage_channel_schema(src, dst, zero_summary_crc: bool) -> None:
+    shutil.copytree(src, dst)
+    mcap_path = dst / 'bag_0.mcap'
+    data = bytearray(mcap_path.read_bytes())
+    at = _summary_channel_schema_offset(bytes(data))
+    data[at:at + 2] = struct.pack('<H', 0x7777)  # a schema that the summary does not hold
+    if zero_summary_crc:
+        data[len(data) - 8 - 4:len(data) - 8] = bytes(4)  # footer CRC 0: "not computed"
+    mcap_path.write_bytes(bytes(data))
+
+
+@pytest.mark.parametrize('zero_summary_crc,says', [(False, 'fails its CRC'),
+                                                    (True, 'channels without a message type')])
+def test_a_damaged_summary_is_refused_and_repair_recovers_every_message(
+        intact, tmp_path, zero_summary_crc, says):
+    # a byte flipped in the index, not in the data: found by the fuzz test in CI, where it
+    # raised a bare KeyError from open_bag instead of a BagError naming the repair command
+    src, original = intact
+    d = tmp_path / 'bag'
+    _damage_channel_schema(src, d, zero_summary_crc)
+    with pytest.raises(BagCorruptError, match=says) as exc:
+        bag.open_bag(d)
+    assert f'scripts/bag repair {d}' in str(exc.value)
+    report = repair(d)
+    assert report.rewritten and says.split()[0] in report.problem
+    assert messages_in(d) == original  # the data section was intact: nothing is lost

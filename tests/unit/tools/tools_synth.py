@@ -14,16 +14,29 @@ from pathlib import Path
 
 from geometry_msgs.msg import Pose, PoseArray
 from nav_msgs.msg import Odometry
-from rclpy.serialization import serialize_message
+from rclpy.serialization import serialize_message as _rclpy_serialize
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 
 from ssm_common import named_values, stamps
-from ssm_tools.bag_writer import BagWriter
+from ssm_tools.bag_writer import BagWriter, deserialize, typestore
 from ssm_tools.topics import TOPICS, mocap_stamp
 from ssm_vehicle_sim.core.course import Course
 
 L_F, L_R = 0.075, 0.15
+
+
+def serialize_message(msg) -> bytes:
+    """Canonical CDR of an rclpy message, so that a synthetic bag is the same file every run.
+
+    rclpy's ``serialize_message`` leaves padding bytes uninitialised (they vary from run to
+    run); rosbags' re-serialisation writes zeros there. The fuzz tests over these bags rely
+    on it: with ``derandomize`` they are reproducible only if their input file is.
+    """
+    cls = type(msg)
+    typename = f'{cls.__module__.split(".")[0]}/msg/{cls.__name__}'
+    return bytes(typestore().serialize_cdr(deserialize(_rclpy_serialize(msg), typename),
+                                           typename))
 TYRE = ('front_slip_angle', 'rear_slip_angle', 'front_lateral_force', 'rear_lateral_force',
         'rear_friction_force', 'drive_force', 'front_axle_speed', 'rear_axle_speed',
         'friction_case', 'drive_enabled')

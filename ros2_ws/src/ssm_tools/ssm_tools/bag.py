@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import errno
 import struct
+import zlib
 from pathlib import Path
 from typing import Any, Iterable, Iterator
 
@@ -69,7 +70,8 @@ def check_mcap(mcap_path: Path, bag_dir: Path) -> Summary:
     Raises:
         BagTruncatedError: start or end magic missing (file cut short).
         SummaryMissingError: valid footer but no summary section.
-        BagCorruptError: the summary section cannot be decoded.
+        BagCorruptError: the summary section fails its CRC, cannot be decoded, or lists a
+            channel whose schema it lacks.
     """
     size = mcap_path.stat().st_size
     with mcap_path.open('rb') as f:
@@ -95,11 +97,25 @@ def check_mcap(mcap_path: Path, bag_dir: Path) -> Summary:
         if not len(MAGIC) < summary_start < size:
             raise BagCorruptError(f'{mcap_path}: summary offset {summary_start} is outside the '
                                   f'file; {repair_hint(bag_dir)}')
+        summary_crc = struct.unpack_from('<I', footer, FOOTER_LEN - 4)[0]
+        if summary_crc:  # 0: the writer computed none (MCAP spec); ours always does
+            f.seek(summary_start)
+            covered = f.read(size - len(MAGIC) - 4 - summary_start)
+            if zlib.crc32(covered) != summary_crc:
+                raise BagCorruptError(f'{mcap_path}: the summary section fails its CRC (index '
+                                      f'damaged); {repair_hint(bag_dir)}')
+        f.seek(0)  # the reader checks the magic where the file is positioned
         try:
             summary = SeekingReader(f).get_summary()
         except _DECODE_ERRORS as exc:
             raise BagCorruptError(f'{mcap_path}: summary unreadable ({exc}); '
                                   f'{repair_hint(bag_dir)}') from exc
+    if summary is not None:
+        orphans = sorted(ch.topic for ch in summary.channels.values()
+                         if ch.schema_id not in summary.schemas)
+        if orphans:  # only reachable in files written without a summary CRC
+            raise BagCorruptError(f'{mcap_path}: the summary lists channels without a message '
+                                  f'type ({", ".join(orphans)}); {repair_hint(bag_dir)}')
     if summary is None or summary.statistics is None:
         raise SummaryMissingError(f'{mcap_path} has no statistics in its summary; '
                                   f'{repair_hint(bag_dir)}')
