@@ -11,7 +11,20 @@
 #
 # Each step writes a stamp (a hash of its inputs); a second call with nothing changed
 # does no install and no build.
-set -euo pipefail
+#
+# Sourcing this leaves the caller's shell options as they were (an interactive shell does
+# not inherit errexit) and never exits the caller: a failed set-up prints why and makes
+# `source` return 2, which ends a script running under `set -e` with exit code 2.
+# ($- and shopt, not "$(set +o)": a command substitution does not see errexit)
+_ssm_caller_opts="$-"
+if shopt -qo pipefail; then _ssm_caller_opts+=P; fi
+_ssm_restore_opts() {
+  if [[ $_ssm_caller_opts == *e* ]]; then set -e; else set +e; fi
+  if [[ $_ssm_caller_opts == *u* ]]; then set -u; else set +u; fi
+  if [[ $_ssm_caller_opts == *P* ]]; then set -o pipefail; else set +o pipefail; fi
+  unset _ssm_caller_opts
+}
+set -uo pipefail
 
 SSM_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 export SSM_ROOT
@@ -87,18 +100,30 @@ _ssm_build() {
   echo "$want" > "$stamp"
 }
 
-# One set-up at a time per checkout: parallel calls (two shells, a test and a run) wait
-# here instead of rebuilding the same workspace under each other's feet.
-exec 9>"$SSM_ROOT/.ssm-setup.lock"
-flock 9
-_ssm_venv
 export PATH="$SSM_VENV/bin:$PATH"
 export VIRTUAL_ENV="$SSM_VENV"
-_ssm_build
-flock -u 9
-exec 9>&-
+# The set-up runs in a subshell under errexit: any failing step stops it, and _ssm_die's
+# exit ends only the subshell. One set-up at a time per checkout: parallel calls (two
+# shells, a test and a run) wait on the lock instead of rebuilding the same workspace
+# under each other's feet.
+set +e
+(
+  set -euo pipefail
+  exec 9>"$SSM_ROOT/.ssm-setup.lock"
+  flock 9
+  _ssm_venv
+  _ssm_build
+)
+_ssm_rc=$?
+if [[ $_ssm_rc -ne 0 ]]; then
+  _ssm_log "set-up failed (exit $_ssm_rc): the environment is not ready"
+  unset _ssm_rc
+  _ssm_restore_opts
+  return 2
+fi
+unset _ssm_rc
 # colcon's setup scripts reference unset variables; source them without -u.
 set +u
 # shellcheck disable=SC1091
 source "$SSM_WS/install/setup.bash"
-set -u
+_ssm_restore_opts

@@ -31,3 +31,44 @@ def test_scripts_are_executable():
     for name in ('run', 'test', 'analyze', 'compare', 'bag', 'topic', 'bench'):
         path = ROOT / 'scripts' / name
         assert path.is_file() and os.access(path, os.X_OK), name
+
+
+def _bash(script: str, env: dict[str, str]) -> subprocess.CompletedProcess:
+    return subprocess.run(['bash', '-c', script], cwd=ROOT, capture_output=True, text=True,
+                          env=env, timeout=120)
+
+
+def test_sourcing_leaves_the_callers_shell_options_as_they_were():
+    # README: "source scripts/lib/bootstrap.sh" in an interactive shell; leaving errexit on
+    # there would close the user's terminal at the next failing command
+    res = _bash('set +euo pipefail; source scripts/lib/bootstrap.sh; echo "rc=$?"; false; '
+                'echo "after false, options [$-] $(set -o | grep -E "^(errexit|nounset|pipefail)" | tr -s " \\t" " " | tr "\\n" ";")"',
+                dict(os.environ))
+    assert 'rc=0' in res.stdout, res.stderr
+    assert 'after false' in res.stdout, res.stdout
+    assert 'errexit off;nounset off;pipefail off;' in res.stdout, res.stdout
+    res = _bash('set -eu; source scripts/lib/bootstrap.sh; set -o | grep -E "^(errexit|nounset)"',
+                dict(os.environ))
+    assert res.stdout.split() == ['errexit', 'on', 'nounset', 'on'], res.stdout + res.stderr
+
+
+def test_a_failed_setup_returns_2_to_a_shell_and_exits_2_from_a_script(tmp_path):
+    fake = tmp_path / 'bin'  # a PATH with the tools the set-up needs but no usable Python
+    fake.mkdir()
+    for tool in ('sha256sum', 'cut', 'flock', 'cat', 'dirname', 'find', 'sort', 'xargs', 'grep'):
+        found = subprocess.run(['bash', '-c', f'command -v {tool}'], capture_output=True,
+                               text=True).stdout.strip()
+        (fake / tool).symlink_to(found)
+    for py in ('python3', 'python3.10', 'python3.11', 'python3.12'):
+        (fake / py).write_text('#!/bin/sh\nexit 1\n')
+        (fake / py).chmod(0o755)
+    env = {'PATH': str(fake), 'HOME': str(tmp_path), 'SSM_VENV': str(tmp_path / 'venv')}
+    bash = subprocess.run(['bash', '-c', 'command -v bash'], capture_output=True,
+                          text=True).stdout.strip()
+    res = subprocess.run([bash, '-c', 'source scripts/lib/bootstrap.sh; echo "rc=$? shell alive"'],
+                         cwd=ROOT, capture_output=True, text=True, env=env, timeout=60)
+    assert 'rc=2 shell alive' in res.stdout, res.stdout + res.stderr
+    assert 'no Python 3.10-3.12 found' in res.stderr and 'SSM_PYTHON=' in res.stderr
+    res = subprocess.run([bash, str(ROOT / 'scripts' / 'test'), '--version'], cwd=ROOT,
+                         capture_output=True, text=True, env=env, timeout=60)
+    assert res.returncode == 2 and 'pytest' not in res.stdout, res.stdout + res.stderr
