@@ -1,4 +1,4 @@
-"""Test isolation shared by all tiers.
+"""Test isolation shared by all tiers, and the property tests' CI profile.
 
 Every test process gets its own DDS domain (derived from its pid) and localhost-only
 discovery, so parallel or leftover runs on the same machine never see each other's
@@ -9,8 +9,19 @@ from __future__ import annotations
 import os
 
 import pytest
+from hypothesis import settings
 
-_DOMAIN = 120 + os.getpid() % 100  # 120..219: clear of the default 0 and of users' ids
+# CI runs every property test on a fixed sequence of examples, so that a CI failure is a
+# real change and reproduces locally; local runs keep exploring new examples.
+settings.register_profile('ci', derandomize=True)
+if os.environ.get('CI'):
+    settings.load_profile('ci')
+
+# 30..101: clear of the default 0 and of the low ids users pick, and below 102, whose
+# Fast DDS ports (7400 + 250 * id + ...) would fall into Linux's ephemeral port range
+# (32768-60999), where any outgoing socket may already hold one of them
+_DOMAIN_FIRST, _DOMAIN_LAST = 30, 101
+_DOMAIN = _DOMAIN_FIRST + os.getpid() % (_DOMAIN_LAST - _DOMAIN_FIRST + 1)
 os.environ['ROS_DOMAIN_ID'] = str(_DOMAIN)
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.pop('ROS_LOCALHOST_ONLY', None)
