@@ -10,6 +10,7 @@ import pytest
 from ssm_camera.core.camera import CameraModel
 from ssm_camera.core.errors import InvalidPoseError
 from ssm_camera.core.params import CameraParams
+from ssm_camera.core import render
 from ssm_camera.core.render import Renderer
 from ssm_vehicle_sim.core.course import Course
 
@@ -193,3 +194,33 @@ def test_gaps_match_a_per_pixel_progress_test_around_the_lap():
         assert np.array_equal(b, want), s
         hidden_any |= bool((a[inside] > BG).any())
     assert hidden_any
+
+
+@pytest.mark.parametrize('pose', [(1e300, -1e300, 0.3, 0.1), (-1.7e308, 0.0, 0.0, 0.0),
+                                  (3e38, 3e38, 1.0, 0.0), (40.0, 0.0, 0.0, 0.0)])
+def test_a_pose_far_from_the_course_shows_only_the_floor(pose, recwarn):
+    # absurd but finite poses once overflowed float32 to NaN and cast it to uint8
+    img = Renderer(Course(), CameraModel(P)).render(*pose)
+    assert np.all(img == BG)
+    assert not [w for w in recwarn if issubclass(w.category, RuntimeWarning)]
+
+
+def test_skipping_the_far_poses_changes_no_frame():
+    # the short cut for poses from which no pixel can reach the tape gives the same bytes as
+    # the full computation, for poses on, near and just beyond its threshold
+    rng = np.random.default_rng(11)
+    fast = Renderer(Course(), CameraModel(P))
+    full = Renderer(Course(), CameraModel(P))
+    full._tape_reach = math.inf  # noqa: SLF001 (the full computation for every pose)
+    culled = 0
+    for _ in range(400):
+        pose = (rng.uniform(-2.5, 2.5), rng.uniform(-2.0, 2.0), rng.uniform(-math.pi, math.pi),
+                rng.uniform(-0.4, 0.4))
+        a, b = fast.render(*pose), full.render(*pose)
+        assert a.tobytes() == b.tobytes(), pose
+        x, y, theta, _ = pose
+        lf = fast.model.arm_offset
+        culled += render._centreline_distance(  # noqa: SLF001
+            x + lf * math.cos(theta) - fast._mid_x, y + lf * math.sin(theta) - fast._mid_y,
+            float(fast._half_len), fast._radius) > fast._tape_reach
+    assert 20 < culled < 380, culled  # both sides of the threshold were exercised

@@ -87,6 +87,9 @@ class Renderer:
         # floor, to skip the progress test when no gap is in view
         reach = float(np.max(np.hypot(rays.x, rays.y)[rays.valid])) if valid.any() else 0.0
         self._gap_reach = reach + 0.05 + 0.5 * course.tape_width
+        # no valid pixel can overlap the tape when the camera is farther than this from the
+        # centreline [m] (the floor reach plus the widest t/2 + w/2, and a margin)
+        self._tape_reach = reach + (float(np.max(self._reach[valid])) if valid.any() else 0.0) + 0.05
         self._gap_points = _gap_samples(course, 0.005)
         self._overlap = np.empty(n, np.float32)
         self._tmp = np.empty(n, np.float32)
@@ -133,6 +136,10 @@ class Renderer:
         c, s = math.cos(psi), math.sin(psi)
         tx = x + lf * math.cos(theta) - self._mid_x
         ty = y + lf * math.sin(theta) - self._mid_y
+        ov = self._overlap
+        if _centreline_distance(tx, ty, float(self._half_len), self._radius) > self._tape_reach:
+            ov.fill(0.0)  # nothing in view; also keeps float32 finite for absurd poses (1e300 m)
+            return ov
         m = np.array([[c, -s, tx], [s, c, ty]])
         cv2.transform(self._body, m, self._pts)
         px, py = self._px, self._py
@@ -160,6 +167,11 @@ class Renderer:
                                  py[idx].astype(np.float64) + self._mid_y)
         hidden = np.asarray(self.course.in_gap(s), dtype=bool)
         ov[idx[hidden]] = 0.0
+
+
+def _centreline_distance(x: float, y: float, half_len: float, radius: float) -> float:
+    """Distance [m] of (x, y) [m], relative to the centre segment's middle, to the centreline."""
+    return abs(math.hypot(max(abs(x) - half_len, 0.0), y) - radius)
 
 
 def _gap_samples(course: Course, spacing: float) -> np.ndarray | None:
