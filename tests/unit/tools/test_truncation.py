@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import random
+import re
 import shutil
 import signal
 import struct
@@ -12,7 +13,8 @@ import pytest
 
 from ssm_tools import bag
 from ssm_tools.bag_writer import BagWriter
-from ssm_tools.errors import BagCorruptError, BagError, BagTruncatedError, MetadataMissingError, RepairError
+from ssm_tools.errors import (BagCorruptError, BagError, BagTruncatedError, MetadataInvalidError,
+                              MetadataMissingError, RepairError)
 from ssm_tools.repair import repair
 from ssm_tools.topics import TOPICS
 from tools_synth import Synth, messages_in, write_synth_bag
@@ -165,3 +167,72 @@ def test_a_damaged_summary_is_refused_and_repair_recovers_every_message(
     report = repair(d)
     assert report.rewritten and says.split()[0] in report.problem
     assert messages_in(d) == original  # the data section was intact: nothing is lost
+
+
+def _with_metadata(src, dst, edit) -> None:
+    shutil.copytree(src, dst)
+    meta = dst / 'metadata.yaml'
+    meta.write_bytes(edit(meta.read_bytes()))
+
+
+def _set_field(name: str, value: str):
+    pattern = re.compile(rb'(?m)^(  ' + name.encode() + rb':)[^\n]*')
+    return lambda data: pattern.sub(rb'\1 ' + value.encode(), data, count=1)
+
+
+@pytest.mark.parametrize('edit,says', [
+    (lambda d: d.replace(b'jazzy', b'jazz\xff'), 'utf-8'),
+    (_set_field('message_count', 'abc'), "message_count is 'abc'"),
+    (_set_field('message_count', 'null'), 'message_count is None'),
+    (_set_field('message_count', '.inf'), 'message_count is inf'),
+    (_set_field('message_count', '-3'), 'message_count is -3'),
+    (lambda d: d.replace(b'custom_data:', b'custom_data: abc\n  x_custom_data:'), "custom_data is 'abc'"),
+    (lambda d: d.replace(b'custom_data:', b'custom_data: [1, 2]\n  x_custom_data:'),
+     'custom_data is [1, 2]'),
+    (lambda d: d.replace(b'topics_with_message_count:', b'topics_with_message_count: 5\n  x_topics:'),
+     'topics_with_message_count is missing or not a list'),
+    (lambda d: b'- just a list\n', 'no rosbag2_bagfile_information'),
+])
+def test_a_damaged_metadata_yaml_is_refused_by_name_and_repaired(intact, tmp_path, edit, says):
+    # found by review: these raised UnicodeDecodeError, ValueError, TypeError or
+    # OverflowError from open_bag, and repair died on the very file it exists to fix
+    src, original = intact
+    d = tmp_path / 'bag'
+    _with_metadata(src, d, edit)
+    with pytest.raises(MetadataInvalidError, match=re.escape(says)) as exc:
+        bag.open_bag(d)
+    assert 'metadata.yaml' in str(exc.value) and f'scripts/bag repair {d}' in str(exc.value)
+    report = repair(d)
+    assert report.rewritten and messages_in(d) == original
+
+
+def test_custom_data_survives_a_repair_of_an_otherwise_broken_metadata_yaml(intact, tmp_path):
+    src, _ = intact
+    d = tmp_path / 'bag'
+    _with_metadata(src, d, _set_field('message_count', 'abc'))
+    repair(d)
+    assert bag.open_bag(d).custom_data == bag.open_bag(src).custom_data == {'l_f': '0.075',
+                                                                             'l_r': '0.15'}
+
+
+def test_an_unknown_type_in_an_index_without_crc_is_refused_and_repaired(intact, tmp_path):
+    # the summary's copy of a schema name damaged, in a file whose writer computed no
+    # summary CRC: open_bag cannot tell, but verify (and so repair) must, and decoding
+    # must raise a BagError, not rosbags' KeyError
+    src, original = intact
+    d = tmp_path / 'bag'
+    shutil.copytree(src, d)
+    mcap_path = d / 'bag_0.mcap'
+    data = bytearray(mcap_path.read_bytes())
+    summary_start = struct.unpack_from('<Q', data, len(data) - 8 - 29 + 9)[0]
+    at = data.index(b'nav_msgs/msg/Odometry', summary_start)
+    data[at:at + 3] = b'dav'
+    data[len(data) - 12:len(data) - 8] = bytes(4)
+    mcap_path.write_bytes(bytes(data))
+    b = bag.open_bag(d)
+    with pytest.raises(BagCorruptError, match=r'/ssm/vehicle/odom \(dav_msgs/msg/Odometry\)'):
+        b.verify()
+    with pytest.raises(BagCorruptError, match='not a ROS 2 Jazzy standard message type'):
+        bag.odometry(b)
+    assert repair(d).rewritten  # the data section's own schema record is intact
+    assert messages_in(d) == original

@@ -67,8 +67,14 @@ class Synth:
 
 
 def write_synth_bag(bag_dir: Path, syn: Synth | None = None, **writer_kw) -> Synth:
-    """Write a synthetic bag (clock, odom, joints, tyre state, log, state, markers)."""
+    """Write a synthetic bag (clock, odom, joints, tyre state, log, state, markers).
+
+    The same arguments give the same bytes on every run (canonical CDR, chunks by size).
+    """
     syn = syn or Synth()
+    # chunks closed by size only: the writer's wall-clock age limit would make the file
+    # depend on how fast this machine wrote it
+    writer_kw.setdefault('max_chunk_age_s', math.inf)
     w = BagWriter(bag_dir, custom_data=syn.custom, **writer_kw)
     rec = {n: w.add_topic(TOPICS[n]) for n in (
         '/clock', '/ssm/vehicle/odom', '/ssm/vehicle/joint_states', '/ssm/vehicle/tyre_state',

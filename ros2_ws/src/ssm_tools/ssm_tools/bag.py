@@ -29,7 +29,7 @@ from mcap.exceptions import McapError
 from mcap.reader import SeekingReader
 from mcap.summary import Summary
 
-from ssm_tools.bag_writer import deserialize
+from ssm_tools.bag_writer import deserialize, typestore
 from ssm_tools.errors import (BagCorruptError, BagError, BagNotFoundError, BagTruncatedError,
                               MetadataInvalidError, MetadataMissingError, SummaryMissingError,
                               TopicNotFoundError, repair_hint)
@@ -123,17 +123,43 @@ def check_mcap(mcap_path: Path, bag_dir: Path) -> Summary:
 
 
 def read_metadata(bag_dir: Path) -> dict[str, Any]:
-    """The ``rosbag2_bagfile_information`` mapping of ``bag_dir/metadata.yaml``."""
+    """The ``rosbag2_bagfile_information`` mapping of ``bag_dir/metadata.yaml``.
+
+    Checked for what ssm_tools uses: ``message_count`` an integer >= 0,
+    ``topics_with_message_count`` a list, ``custom_data`` absent, empty or a mapping of
+    scalars (returned with its values as strings).
+
+    Raises:
+        MetadataMissingError: no metadata.yaml. MetadataInvalidError: not UTF-8 YAML, or one
+            of those fields is missing or malformed (the message names it).
+    """
     path = bag_dir / 'metadata.yaml'
     if not path.exists():
         raise MetadataMissingError(f'{bag_dir} has no metadata.yaml (the recording was not '
                                    f'closed); {repair_hint(bag_dir)}')
+
+    def invalid(why: str) -> MetadataInvalidError:
+        return MetadataInvalidError(f'{path} is not rosbag2 metadata ({why}); '
+                                    f'{repair_hint(bag_dir)}')
+
     try:
-        info = yaml.safe_load(path.read_text())['rosbag2_bagfile_information']
-        info['topics_with_message_count']  # noqa: B018 (presence check)
-    except (yaml.YAMLError, TypeError, KeyError) as exc:
-        raise MetadataInvalidError(f'{path} is not rosbag2 metadata ({exc}); '
-                                   f'{repair_hint(bag_dir)}') from exc
+        doc = yaml.safe_load(path.read_bytes().decode('utf-8'))
+    except (UnicodeDecodeError, yaml.YAMLError) as exc:
+        raise invalid(str(exc).replace('\n', ' ')) from exc
+    info = doc.get('rosbag2_bagfile_information') if isinstance(doc, dict) else None
+    if not isinstance(info, dict):
+        raise invalid('no rosbag2_bagfile_information mapping')
+    count = info.get('message_count')
+    if not isinstance(count, int) or isinstance(count, bool) or count < 0:
+        raise invalid(f'message_count is {count!r}, not an integer >= 0')
+    if not isinstance(info.get('topics_with_message_count'), list):
+        raise invalid('topics_with_message_count is missing or not a list')
+    custom = info.get('custom_data')
+    if custom is not None:
+        if not isinstance(custom, dict) or not all(
+                isinstance(v, (str, int, float, bool)) for v in custom.values()):
+            raise invalid(f'custom_data is {custom!r}, not a mapping of key: value pairs')
+        info['custom_data'] = {str(k): str(v) for k, v in custom.items()}
     return info
 
 
@@ -200,9 +226,16 @@ class Bag:
         """Read every message (chunk CRCs checked); return how many there are.
 
         Raises:
-            BagCorruptError: a chunk cannot be decoded, or fewer or more messages are readable
-                than the summary counts.
+            BagCorruptError: a topic's type is not a ROS 2 Jazzy standard message (ssm-sim
+                records only those: the index is damaged), a chunk cannot be decoded, or
+                fewer or more messages are readable than the summary counts.
         """
+        known = typestore().fielddefs
+        unknown = sorted(f'{t} ({ty})' for t, ty in self._types.items() if ty not in known)
+        if unknown:
+            raise BagCorruptError(f'{self.mcap_path}: topics whose type is not a ROS 2 Jazzy '
+                                  f'standard message: {", ".join(unknown)}; '
+                                  f'{repair_hint(self.path)}')
         n = sum(1 for _ in self._iter(list(self._types)))
         expected = sum(self._counts.values())
         if n != expected:
@@ -279,7 +312,7 @@ def open_bag(path: Path | str, *, require_metadata: bool = True) -> Bag:
         metadata = read_metadata(bag_dir)
         stats = summary.statistics
         assert stats is not None
-        if int(metadata.get('message_count', -1)) != stats.message_count:
+        if metadata['message_count'] != stats.message_count:
             raise MetadataInvalidError(
                 f'{bag_dir}/metadata.yaml counts {metadata.get("message_count")} messages but '
                 f'{mcap_path.name} holds {stats.message_count}; {repair_hint(bag_dir)}')

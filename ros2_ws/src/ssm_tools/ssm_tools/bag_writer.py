@@ -48,12 +48,15 @@ def deserialize(data: bytes | memoryview, msgtype: str) -> Any:
     more trailing bytes than rosbags' strict size check allows; the fields are unaffected.
 
     Raises:
-        ValueError: not CDR, or the data ends before the message does.
+        ValueError: not CDR, an unknown type, or the data ends before the message does.
     """
     if len(data) < 4 or data[0] != 0 or data[1] not in (0, 1):
         raise ValueError(f'{msgtype}: not a CDR message (encapsulation {bytes(data[:2]).hex()})')
     ts = typestore()
-    msgdef = ts.get_msgdef(msgtype)
+    try:
+        msgdef = ts.get_msgdef(msgtype)
+    except KeyError:
+        raise ValueError(f'{msgtype} is not a ROS 2 Jazzy standard message type') from None
     func = msgdef.deserialize_cdr_le if data[1] else msgdef.deserialize_cdr_be
     try:
         message, pos = func(memoryview(data)[4:], 0, msgdef.cls, ts)

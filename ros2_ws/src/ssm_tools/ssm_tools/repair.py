@@ -15,10 +15,11 @@ import shutil
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
+import yaml
 from mcap.records import Channel, Chunk, DataEnd, Footer, Message, Schema
 from mcap.stream_reader import StreamReader, breakup_chunk
 
-from ssm_tools.bag import check_mcap, find_mcap, read_metadata
+from ssm_tools.bag import check_mcap, find_mcap
 from ssm_tools.bag_writer import BagWriter
 from ssm_tools.errors import BagError, RepairError
 from ssm_tools.gaps import GapCounter
@@ -85,6 +86,24 @@ def diagnose(bag_dir: Path) -> str | None:
     return None
 
 
+def _salvage_custom_data(bag_dir: Path) -> dict[str, str]:
+    """The ``custom_data`` pairs of a metadata.yaml that may itself be damaged.
+
+    Whatever mapping of scalars is readable is kept (undecodable bytes replaced), so that
+    a bag whose metadata.yaml has, say, a broken ``message_count`` keeps the analysis'
+    parameters (``l_f``, ``l_r``); otherwise nothing.
+    """
+    path = bag_dir / 'metadata.yaml'
+    try:
+        doc = yaml.safe_load(path.read_bytes().decode('utf-8', errors='replace'))
+        custom = doc['rosbag2_bagfile_information'].get('custom_data')
+    except (OSError, yaml.YAMLError, TypeError, KeyError, AttributeError):
+        return {}
+    if not isinstance(custom, dict):
+        return {}
+    return {str(k): str(v) for k, v in custom.items() if isinstance(v, (str, int, float, bool))}
+
+
 def _scan(mcap_path: Path) -> tuple[dict[int, Schema], dict[int, Channel], list[Message], int]:
     """Schemas, channels and messages of the readable prefix, and that prefix's length [B]."""
     size = mcap_path.stat().st_size
@@ -139,11 +158,7 @@ def repair(bag_dir: Path | str, *, force: bool = False) -> RepairReport:
     problem = diagnose(bag_dir)
     if problem is None and not force:
         return RepairReport(str(bag_dir), 'bag is intact', False, size, size, 0, None, None, 0)
-    custom: dict[str, str] = {}
-    try:
-        custom = dict(read_metadata(bag_dir).get('custom_data') or {})
-    except BagError:
-        pass
+    custom = _salvage_custom_data(bag_dir)
     schemas, channels, messages, good = _scan(mcap_path)
     tmp = bag_dir.parent / f'.{bag_dir.name}.repair'
     if tmp.exists():
