@@ -1,4 +1,4 @@
-"""Test isolation shared by all tiers, and the property tests' CI profile.
+"""Test isolation shared by all tiers.
 
 Every test process gets its own DDS domain (derived from its pid) and localhost-only
 discovery, so parallel or leftover runs on the same machine never see each other's
@@ -9,13 +9,11 @@ from __future__ import annotations
 import os
 
 import pytest
-from hypothesis import settings
 
-# CI runs every property test on a fixed sequence of examples, so that a CI failure is a
-# real change and reproduces locally; local runs keep exploring new examples.
-settings.register_profile('ci', derandomize=True)
-if os.environ.get('CI'):
-    settings.load_profile('ci')
+# Property tests: with CI set, hypothesis loads its built-in 'ci' profile (derandomize), so
+# CI runs every property test on a fixed sequence of examples and a CI failure reproduces
+# locally with CI=true; local runs keep exploring new examples. Their inputs must be
+# deterministic too (see tests/unit/tools/tools_synth.py).
 
 # 30..101: clear of the default 0 and of the low ids users pick, and below 102, whose
 # Fast DDS ports (7400 + 250 * id + ...) would fall into Linux's ephemeral port range

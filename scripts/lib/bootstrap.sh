@@ -1,129 +1,49 @@
 # shellcheck shell=bash
-# Sourced by every command in scripts/: makes sure the Python environment and the colcon
-# workspace are ready, then leaves them sourced in the caller's shell.
-#
-#   1. Python: a system ROS 2 Jazzy that is already sourced (ROS_DISTRO=jazzy and rclpy
-#      importable) is used as it is, with a .venv that sees its site-packages for the extra
-#      pure-Python dependencies; otherwise .venv is made from PyPI wheels
-#      (requirements.txt, plus requirements-py311.lock as constraints on CPython 3.11).
-#   2. colcon: ros2_ws is built with --symlink-install, so editing a .py file needs no
-#      rebuild; a rebuild happens only when a package's build inputs change.
-#
-# Each step writes a stamp (a hash of its inputs); a second call with nothing changed
-# does no install and no build.
+# Sourced by every command in scripts/, and by users (README): makes sure the Python
+# environment and the colcon workspace are ready (scripts/lib/setup_env.sh, which says
+# how), then leaves them sourced in the caller's shell: .venv on PATH, ros2_ws/install's
+# setup.bash sourced. SSM_VENV=DIR (exported) puts the environment elsewhere.
 #
 # Sourcing this leaves the caller's shell options as they were (an interactive shell does
-# not inherit errexit) and never exits the caller: a failed set-up prints why and makes
-# `source` return 2, which ends a script running under `set -e` with exit code 2.
+# not inherit errexit) and never exits the caller: a failed set-up prints why, leaves PATH
+# and VIRTUAL_ENV as they were, and makes `source` return 2, which ends a script running
+# under `set -e` with exit code 2.
 # ($- and shopt, not "$(set +o)": a command substitution does not see errexit)
-_ssm_caller_opts="$-"
-if shopt -qo pipefail; then _ssm_caller_opts+=P; fi
+_ssm_caller_e=+e _ssm_caller_u=+u _ssm_caller_pipefail=+o
+[[ $- == *e* ]] && _ssm_caller_e=-e
+[[ $- == *u* ]] && _ssm_caller_u=-u
+shopt -qo pipefail && _ssm_caller_pipefail=-o
+set +e +u
 _ssm_restore_opts() {
-  if [[ $_ssm_caller_opts == *e* ]]; then set -e; else set +e; fi
-  if [[ $_ssm_caller_opts == *u* ]]; then set -u; else set +u; fi
-  if [[ $_ssm_caller_opts == *P* ]]; then set -o pipefail; else set +o pipefail; fi
-  unset _ssm_caller_opts
+  set "$_ssm_caller_e" "$_ssm_caller_u" "$_ssm_caller_pipefail" pipefail
+  unset _ssm_caller_e _ssm_caller_u _ssm_caller_pipefail _ssm_old_path _ssm_old_venv \
+    _ssm_venv_dir _ssm_rc
+  unset -f _ssm_restore_opts _ssm_fail
 }
-set -uo pipefail
+_ssm_fail() { # $1: what failed; PATH and VIRTUAL_ENV back to the caller's
+  printf '[ssm-setup] %s: the environment is not ready\n' "$1" >&2
+  PATH="$_ssm_old_path"
+  if [[ -n "$_ssm_old_venv" ]]; then VIRTUAL_ENV="$_ssm_old_venv"; else unset VIRTUAL_ENV; fi
+  _ssm_restore_opts
+}
 
 SSM_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 export SSM_ROOT
-SSM_VENV="${SSM_VENV:-$SSM_ROOT/.venv}"
-SSM_WS="$SSM_ROOT/ros2_ws"
+# kept out of SSM_VENV: a later source from another checkout must not reuse this one's
+_ssm_venv_dir="${SSM_VENV:-$SSM_ROOT/.venv}"
+_ssm_old_path="$PATH" _ssm_old_venv="${VIRTUAL_ENV:-}"
 
-_ssm_log() { printf '[ssm-setup] %s\n' "$*" >&2; }
-_ssm_die() { printf '[ssm-setup] error: %s\n' "$*" >&2; exit 2; }
-
-_ssm_hash() { # hash of the given files' paths and contents
-  sha256sum "$@" 2>/dev/null | sha256sum | cut -d' ' -f1
-}
-
-_ssm_pick_python() { # sets SSM_PY and SSM_SYSTEM_ROS
-  if [[ "${ROS_DISTRO:-}" == "jazzy" ]] && python3 -c 'import rclpy' 2>/dev/null; then
-    SSM_SYSTEM_ROS=1 SSM_PY=python3
-    return
-  fi
-  SSM_SYSTEM_ROS=0
-  local cand
-  for cand in "${SSM_PYTHON:-}" python3.11 python3.12 python3.10 python3; do
-    [[ -n "$cand" ]] || continue
-    if command -v "$cand" >/dev/null 2>&1 &&
-       "$cand" -c 'import sys; sys.exit(0 if (3,10) <= sys.version_info[:2] <= (3,12) else 1)' 2>/dev/null; then
-      SSM_PY="$cand"; return
-    fi
-  done
-  _ssm_die "no Python 3.10-3.12 found (the ROS 2 Jazzy wheels exist only for these); set SSM_PYTHON=/path/to/python3.11"
-}
-
-_ssm_venv() {
-  local py stamp want
-  _ssm_pick_python
-  py="$SSM_PY"
-  want="$(_ssm_hash "$SSM_ROOT/requirements.txt" "$SSM_ROOT/requirements-py311.lock")-sys${SSM_SYSTEM_ROS}-$("$py" -c 'import sys; print("%d.%d" % sys.version_info[:2])')"
-  stamp="$SSM_VENV/.ssm-requirements"
-  if [[ -x "$SSM_VENV/bin/python" && -f "$stamp" && "$(cat "$stamp")" == "$want" ]]; then
-    return
-  fi
-  _ssm_log "creating/refreshing $SSM_VENV (first run, or requirements changed)"
-  if [[ "$SSM_SYSTEM_ROS" == 1 ]]; then
-    "$py" -m venv --system-site-packages "$SSM_VENV"
-    "$SSM_VENV/bin/python" -m pip install -q --disable-pip-version-check \
-      mcap rosbags pytest hypothesis matplotlib opencv-python-headless numpy PyYAML
-  else
-    "$py" -m venv "$SSM_VENV"
-    local constraints=()
-    if [[ "$("$SSM_VENV/bin/python" -c 'import sys; print("%d.%d" % sys.version_info[:2])')" == "3.11" ]]; then
-      constraints=(-c "$SSM_ROOT/requirements-py311.lock")
-    fi
-    "$SSM_VENV/bin/python" -m pip install -q --disable-pip-version-check \
-      -r "$SSM_ROOT/requirements.txt" "${constraints[@]}"
-  fi
-  echo "$want" > "$stamp"
-}
-
-_ssm_build() {
-  # Build inputs: every file of the packages except Python modules (symlinked) and caches.
-  local files stamp want
-  files=$(cd "$SSM_WS/src" && find . -type f ! -name '*.py' ! -path '*/__pycache__/*' ! -path '*.egg-info*' | LC_ALL=C sort)
-  want=$(cd "$SSM_WS/src" && { echo "$files"; echo "$files" | xargs -r sha256sum; find . -name '*.py' ! -path '*/__pycache__/*' | LC_ALL=C sort; } | sha256sum | cut -d' ' -f1)
-  stamp="$SSM_WS/install/.ssm-build"
-  if [[ -f "$stamp" && "$(cat "$stamp")" == "$want" && -f "$SSM_WS/install/setup.bash" ]]; then
-    return
-  fi
-  _ssm_log "building ros2_ws with colcon (build inputs changed)"
-  ( cd "$SSM_WS" && "$SSM_VENV/bin/colcon" build --symlink-install \
-      --event-handlers console_cohesion- summary- status- \
-      > "$SSM_WS/colcon-build.log" 2>&1 ) || {
-    tail -n 40 "$SSM_WS/colcon-build.log" >&2
-    _ssm_die "colcon build failed; full log in ros2_ws/colcon-build.log"
-  }
-  echo "$want" > "$stamp"
-}
-
-export PATH="$SSM_VENV/bin:$PATH"
-export VIRTUAL_ENV="$SSM_VENV"
-# The set-up runs in a subshell under errexit: any failing step stops it, and _ssm_die's
-# exit ends only the subshell. One set-up at a time per checkout: parallel calls (two
-# shells, a test and a run) wait on the lock instead of rebuilding the same workspace
-# under each other's feet.
-set +e
-(
-  set -euo pipefail
-  exec 9>"$SSM_ROOT/.ssm-setup.lock"
-  flock 9
-  _ssm_venv
-  _ssm_build
-)
-_ssm_rc=$?
-if [[ $_ssm_rc -ne 0 ]]; then
-  _ssm_log "set-up failed (exit $_ssm_rc): the environment is not ready"
-  unset _ssm_rc
-  _ssm_restore_opts
+if ! SSM_VENV="$_ssm_venv_dir" "${BASH:-bash}" "$SSM_ROOT/scripts/lib/setup_env.sh"; then
+  _ssm_fail 'set-up failed'
   return 2
 fi
-unset _ssm_rc
-# colcon's setup scripts reference unset variables; source them without -u.
-set +u
+export PATH="$_ssm_venv_dir/bin:$PATH"
+export VIRTUAL_ENV="$_ssm_venv_dir"
 # shellcheck disable=SC1091
-source "$SSM_WS/install/setup.bash"
+source "$SSM_ROOT/ros2_ws/install/setup.bash"
+_ssm_rc=$?
+if [[ $_ssm_rc -ne 0 ]]; then
+  _ssm_fail "sourcing ros2_ws/install/setup.bash failed (exit $_ssm_rc)"
+  return 2
+fi
 _ssm_restore_opts

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import os
 import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -52,23 +53,73 @@ def test_sourcing_leaves_the_callers_shell_options_as_they_were():
     assert res.stdout.split() == ['errexit', 'on', 'nounset', 'on'], res.stdout + res.stderr
 
 
-def test_a_failed_setup_returns_2_to_a_shell_and_exits_2_from_a_script(tmp_path):
-    fake = tmp_path / 'bin'  # a PATH with the tools the set-up needs but no usable Python
+def _fake_path(tmp_path: Path, python_script: str) -> tuple[dict[str, str], str]:
+    """An environment whose PATH has the tools the set-up needs and a fake Python."""
+    fake = tmp_path / 'bin'
     fake.mkdir()
     for tool in ('sha256sum', 'cut', 'flock', 'cat', 'dirname', 'find', 'sort', 'xargs', 'grep'):
         found = subprocess.run(['bash', '-c', f'command -v {tool}'], capture_output=True,
                                text=True).stdout.strip()
         (fake / tool).symlink_to(found)
     for py in ('python3', 'python3.10', 'python3.11', 'python3.12'):
-        (fake / py).write_text('#!/bin/sh\nexit 1\n')
+        (fake / py).write_text(python_script)
         (fake / py).chmod(0o755)
     env = {'PATH': str(fake), 'HOME': str(tmp_path), 'SSM_VENV': str(tmp_path / 'venv')}
     bash = subprocess.run(['bash', '-c', 'command -v bash'], capture_output=True,
                           text=True).stdout.strip()
-    res = subprocess.run([bash, '-c', 'source scripts/lib/bootstrap.sh; echo "rc=$? shell alive"'],
+    return env, bash
+
+
+def test_a_failed_setup_returns_2_to_a_shell_and_exits_2_from_a_script(tmp_path):
+    env, bash = _fake_path(tmp_path, '#!/bin/sh\nexit 1\n')  # no usable Python
+    res = subprocess.run([bash, '-c', 'source scripts/lib/bootstrap.sh; echo "rc=$? shell alive"; '
+                          'echo "PATH=$PATH"'],
                          cwd=ROOT, capture_output=True, text=True, env=env, timeout=60)
     assert 'rc=2 shell alive' in res.stdout, res.stdout + res.stderr
+    assert f'PATH={env["PATH"]}\n' in res.stdout  # not left pointing at a half-made venv
     assert 'no Python 3.10-3.12 found' in res.stderr and 'SSM_PYTHON=' in res.stderr
     res = subprocess.run([bash, str(ROOT / 'scripts' / 'test'), '--version'], cwd=ROOT,
                          capture_output=True, text=True, env=env, timeout=60)
     assert res.returncode == 2 and 'pytest' not in res.stdout, res.stdout + res.stderr
+
+
+def test_a_failing_step_stops_the_setup_even_when_source_is_left_of_and(tmp_path):
+    # a Python that passes the version check but cannot make a venv; bash ignores set -e in
+    # a subshell on the left of &&, so the set-up must be a process of its own
+    env, bash = _fake_path(tmp_path, '#!/bin/sh\n[ "$1" = -c ] && exit 0\nexit 1\n')
+    res = subprocess.run([bash, '-c', 'source scripts/lib/bootstrap.sh && echo continuing; '
+                          'echo "rc=$?"'], cwd=ROOT, capture_output=True, text=True, env=env,
+                         timeout=60)
+    assert 'continuing' not in res.stdout and 'set-up failed' in res.stderr, res.stdout + res.stderr
+    assert 'a set-up step failed' in res.stderr  # names the failing command
+    assert not (tmp_path / 'venv' / '.ssm-requirements').exists()  # no stamp: retried next time
+
+
+def test_a_failing_workspace_setup_script_fails_the_source(tmp_path):
+    root = tmp_path / 'root'  # a checkout whose set-up succeeds but whose setup.bash fails
+    (root / 'scripts' / 'lib').mkdir(parents=True)
+    (root / 'scripts' / 'lib' / 'bootstrap.sh').write_text(
+        (ROOT / 'scripts' / 'lib' / 'bootstrap.sh').read_text())
+    (root / 'scripts' / 'lib' / 'setup_env.sh').write_text('exit 0\n')
+    (root / 'ros2_ws' / 'install').mkdir(parents=True)
+    (root / 'ros2_ws' / 'install' / 'setup.bash').write_text('return 1\n')
+    res = subprocess.run(['bash', '-c', f'set -euo pipefail; source {root}/scripts/lib/bootstrap.sh; '
+                          'echo "script continued"'], capture_output=True, text=True, timeout=60)
+    assert res.returncode == 2 and 'script continued' not in res.stdout, res.stdout + res.stderr
+    assert 'setup.bash failed' in res.stderr
+
+
+def test_the_callers_pipefail_is_restored_even_with_set_P():
+    # set -P puts a 'P' in $-, which an earlier version took for its own pipefail marker
+    res = _bash('set -P; set +o pipefail; source scripts/lib/bootstrap.sh; '
+                'shopt -qo pipefail && echo pipefail-on || echo pipefail-off', dict(os.environ))
+    assert 'pipefail-off' in res.stdout, res.stdout + res.stderr
+
+
+def test_ci_runs_property_tests_derandomized():
+    # CI must be reproducible: hypothesis' built-in 'ci' profile (loaded when CI is set)
+    res = subprocess.run([sys.executable, '-c', 'from hypothesis import settings; '
+                          'print(settings.default.derandomize)'],
+                         env=dict(os.environ, CI='true'), capture_output=True, text=True,
+                         timeout=60)
+    assert res.stdout.strip() == 'True', res.stdout + res.stderr
