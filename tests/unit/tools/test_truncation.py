@@ -236,3 +236,16 @@ def test_an_unknown_type_in_an_index_without_crc_is_refused_and_repaired(intact,
         bag.odometry(b)
     assert repair(d).rewritten  # the data section's own schema record is intact
     assert messages_in(d) == original
+
+
+def test_a_malformed_message_is_a_named_error_that_points_to_the_raw_bytes(tmp_path):
+    d = tmp_path / 'bag'
+    w = BagWriter(d)
+    rec = w.add_topic(TOPICS['/ssm/vehicle/odom'])
+    w.write(rec, 0, b'\x00\x01\x00\x00' + bytes(10))  # CDR header, then a message cut short
+    w.close()
+    b = bag.open_bag(d)
+    assert b.verify() == 1  # the file is sound
+    with pytest.raises(BagCorruptError, match=r"not a valid nav_msgs/msg/Odometry .*read_raw\('/ssm/vehicle/odom'\)"):
+        list(b.read('/ssm/vehicle/odom'))
+    assert [data for _, data in b.read_raw('/ssm/vehicle/odom')] == [b'\x00\x01\x00\x00' + bytes(10)]

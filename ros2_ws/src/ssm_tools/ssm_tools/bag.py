@@ -220,7 +220,8 @@ class Bag:
             return deserialize(data, msgtype)
         except ValueError as exc:
             raise BagCorruptError(f'{self.path}: a message of {topic} is not a valid {msgtype} '
-                                  f'({exc})') from exc
+                                  f'({exc}); repair cannot mend a malformed message: '
+                                  f'Bag.read_raw({topic!r}) gives its bytes') from exc
 
     def verify(self) -> int:
         """Read every message (chunk CRCs checked); return how many there are.
