@@ -12,6 +12,7 @@ import types
 from pathlib import Path
 
 import pytest
+import yaml
 
 from ssm_tools import launcher
 from ssm_vehicle_sim import graph
@@ -77,14 +78,20 @@ def test_launch_file_starts_the_launchers_graph(monkeypatch, record, tmp_path):
     assert [(n['package'], n['executable'], n['name']) for n in nodes] == \
         [(s.package, s.executable, s.name) for s in plan['nodes']]
     scenario = str(plan['scenario'].path)
+    wiring_files = set()
     for kw, spec in zip(nodes, plan['nodes']):
-        files = [p for p in kw['parameters'] if isinstance(p, str)]
-        assert files == [str(p) for p in graph.param_files(spec)] + [scenario]
-    plant = next(n for n in nodes if n['name'] == graph.PLANT)
-    wiring = next(p for p in plant['parameters'] if isinstance(p, dict))
-    assert wiring == graph.plant_wiring(plan['nodes'])
+        files = kw['parameters']
+        assert files[:-1 if spec.name in (graph.PLANT, 'recorder') else None] == \
+            [str(p) for p in graph.param_files(spec)] + [scenario]
+        if spec.name in (graph.PLANT, 'recorder'):
+            wiring_files.add(files[-1])  # the wiring comes last, so that it wins
+    doc = yaml.safe_load(Path(wiring_files.pop()).read_text())
+    assert not wiring_files  # one file for both
+    wiring = doc[graph.PLANT]['ros__parameters']['ros']  # nested, like the files before it
+    assert {f'ros.{k}': v for k, v in wiring.items()} == graph.plant_wiring(plan['nodes'])
     expected_followers = ['/ssm/mocap/progress'] + (['/ssm/recorder/progress'] if record else [])
-    assert wiring['ros.followers'] == expected_followers
+    assert wiring['followers'] == expected_followers
+    assert doc['recorder']['ros__parameters']['output_dir'] == str(tmp_path / 'bag')
 
 
 def test_graph_file_names_every_package_of_the_workspace():

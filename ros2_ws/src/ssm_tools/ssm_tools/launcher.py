@@ -21,8 +21,6 @@ from datetime import datetime
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from ssm_tools import scenario as scn
 from ssm_tools.processes import Graph, NodeProcess, node_argv
 from ssm_vehicle_sim import graph as graph_desc
@@ -86,8 +84,9 @@ def build_plan(args: argparse.Namespace) -> dict[str, Any]:
         raise LaunchError(str(exc)) from exc
     sim = resolved[graph_desc.PLANT].sim
     if not args.no_record and sim.duration <= 0 and sim.laps <= 0:
-        raise LaunchError('a recorded run needs an end: give --duration SECONDS or --laps N '
-                          '(or set sim.duration / sim.laps in the scenario)')
+        zero = ' (--duration 0 and --laps 0 mean "no end")' if (
+            args.duration == 0 or args.laps == 0) else ' (or set sim.duration / sim.laps in the scenario)'
+        raise LaunchError(f'a recorded run needs an end: give --duration SECONDS > 0 or --laps N > 0{zero}')
     return {'nodes': nodes, 'scenario': scenario, 'overrides': overrides, 'resolved': resolved}
 
 
@@ -120,17 +119,14 @@ def prepare_out(args: argparse.Namespace) -> Path:
 
 
 def write_overrides(out: Path, plan: dict[str, Any]) -> Path:
-    """The launcher's own parameter file (overrides and wiring), kept in OUT for the record."""
-    doc = {}
-    for node, values in plan['overrides'].items():
-        if node == 'recorder':
-            values = {**values, 'output_dir': str(out / 'bag')}
-        if values:
-            doc[node] = {'ros__parameters': {k: list(v) if isinstance(v, tuple) else v
-                                             for k, v in values.items()}}
-    path = out / 'launch_overrides.yaml'
-    path.write_text(yaml.safe_dump(doc, sort_keys=True))
-    return path
+    """The launcher's own parameter file (overrides and wiring), kept in OUT for the record.
+
+    Given last on every node's command line, so its values win over the defaults and the
+    scenario.
+    """
+    values = {node: ({**flat, 'output_dir': str(out / 'bag')} if node == 'recorder' else flat)
+              for node, flat in plan['overrides'].items()}
+    return graph_desc.write_params_file(out / 'launch_overrides.yaml', values)
 
 
 class Progress:

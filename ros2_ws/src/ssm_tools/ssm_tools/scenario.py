@@ -149,7 +149,7 @@ def check(scenario: Scenario, nodes: Iterable[NodeSpec],
         try:
             result[spec.name] = from_flat(cls, values)
         except ParameterError as exc:
-            where = _locate(scenario, spec.name, str(exc))
+            where = _locate(scenario, spec.name, str(exc), overrides)
             raise ScenarioError(f'{where}{spec.name}.{exc}') from exc
     for section, flat in scenario.sections.items():
         if section == WILDCARD:
@@ -161,8 +161,12 @@ def check(scenario: Scenario, nodes: Iterable[NodeSpec],
     return result
 
 
-def _locate(scenario: Scenario, section: str, message: str) -> str:
+def _locate(scenario: Scenario, section: str, message: str,
+            overrides: Mapping[str, Mapping[str, Any]]) -> str:
+    """Where the value named at the start of ``message`` came from, as an error prefix."""
     name = message.split(':', 1)[0]
+    if name in overrides.get(section, {}):  # the command line wins over the scenario
+        return 'command line (--param or a run option): '
     for sec in (section, WILDCARD):
         if (sec, name) in scenario.lines:
             return f'{scenario.path}:{scenario.lines[(sec, name)]}: '

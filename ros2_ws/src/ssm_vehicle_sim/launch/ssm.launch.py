@@ -9,6 +9,8 @@ Arguments:
     record    true: also start the recorder (bag in ``out``/bag)
     out       output folder for the recorder (default runs/launch)
 """
+import os
+import tempfile
 from pathlib import Path
 
 from launch import LaunchDescription
@@ -31,13 +33,17 @@ def _nodes(context):
     out = LaunchConfiguration('out').perform(context)
     nodes = graph.select(graph.load_graph(), ['record'] if record else [])
     wiring = graph.plant_wiring(nodes)
+    # the wiring as a nested parameter file, given last so that it wins over the defaults and
+    # the scenario (see graph.nested: a dotted key would lose to their nested values)
+    fd, name = tempfile.mkstemp(prefix='ssm_launch_', suffix='.yaml')
+    os.close(fd)
+    wiring_file = graph.write_params_file(Path(name), {
+        graph.PLANT: wiring, 'recorder': {'output_dir': str(Path(out) / 'bag')}})
     actions = []
     for spec in nodes:
         params = [str(p) for p in graph.param_files(spec)] + [scenario]
-        if spec.name == graph.PLANT:
-            params.append(wiring)
-        if spec.name == 'recorder':
-            params.append({'output_dir': str(Path(out) / 'bag')})
+        if spec.name in (graph.PLANT, 'recorder'):
+            params.append(str(wiring_file))
         actions.append(Node(package=spec.package, executable=spec.executable, name=spec.name,
                             parameters=params, output='screen'))
     return actions

@@ -85,3 +85,31 @@ def param_files(node: NodeSpec) -> list[Path]:
     """Absolute paths of the node's default parameter files."""
     base = share_dir(node.package)
     return [base / p for p in node.params]
+
+
+def nested(flat: dict[str, object]) -> dict[str, object]:
+    """``{'sim.laps': 1}`` -> ``{'sim': {'laps': 1}}`` (tuples as lists), for a parameter file.
+
+    The nesting matters: rcl's parameter-file parser keeps a dotted key (``sim.laps: 1``)
+    apart from the same parameter written nested (``sim: {laps: 2}``), and a nested value
+    of an earlier file then wins over the dotted one of a later file. The packages' defaults
+    and the scenarios are nested, so a file whose values must win over them is too.
+    """
+    doc: dict[str, object] = {}
+    for key, value in flat.items():
+        *parents, leaf = key.split('.')
+        node = doc
+        for part in parents:
+            node = node.setdefault(part, {})  # type: ignore[assignment]
+        node[leaf] = list(value) if isinstance(value, tuple) else value  # type: ignore[index]
+    return doc
+
+
+def write_params_file(path: Path, values: dict[str, dict[str, object]]) -> Path:
+    """Write ``{node: {dotted name: value}}`` as a nested ROS 2 parameter file at ``path``.
+
+    Give it last on a node's command line for its values to win over the earlier files.
+    """
+    doc = {node: {'ros__parameters': nested(flat)} for node, flat in values.items() if flat}
+    path.write_text(yaml.safe_dump(doc, sort_keys=True))
+    return path

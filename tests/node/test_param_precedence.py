@@ -1,0 +1,60 @@
+"""What the nodes see is what the launcher validated: its own parameter file, given last,
+wins over the packages' defaults and the scenario for every key, also those the scenario
+sets (``--laps`` on a scenario with ``sim.laps``, ``--param`` of a scenario key).
+
+Each node's parameters are declared on a node in a private Context built from exactly the
+command line the launcher gives that node's process, and compared with the launcher's plan.
+"""
+from __future__ import annotations
+
+import pytest
+import rclpy
+from rclpy.node import Node
+
+from ssm_common.params import flatten
+from ssm_common.ros_params import declare_params
+from ssm_tools import launcher
+from ssm_tools import scenario as scn
+from ssm_vehicle_sim import graph as graph_desc
+
+pytestmark = pytest.mark.node
+
+
+def _node_sees(spec, files) -> object:
+    ctx = rclpy.Context()
+    args = ['--ros-args', '-r', f'__node:={spec.name}']
+    for f in files:
+        args += ['--params-file', str(f)]
+    rclpy.init(context=ctx, args=args)
+    try:
+        node = Node('probe', context=ctx, cli_args=None, automatically_declare_parameters_from_overrides=False)
+        try:
+            return declare_params(node, scn.params_class(spec))
+        finally:
+            node.destroy_node()
+    finally:
+        rclpy.shutdown(context=ctx)
+
+
+@pytest.mark.parametrize('argv,expect', [
+    (['--laps', '1'], {('vehicle_sim', 'sim.laps'): 1, ('vehicle_sim', 'sim.duration'): 0.0}),
+    (['--scenario', 'low_speed', '--laps', '1'], {('vehicle_sim', 'sim.laps'): 1}),
+    (['--duration', '2.5'], {('vehicle_sim', 'sim.duration'): 2.5, ('vehicle_sim', 'sim.laps'): 0}),
+    (['--param', 'vehicle_sim.initial.speed=1.0', '--param', 'vehicle_sim.motor.drive_duty=0.45',
+      '--param', 'controller.kp=0.9', '--seed', '5'],
+     {('vehicle_sim', 'initial.speed'): 1.0, ('vehicle_sim', 'motor.drive_duty'): 0.45,
+      ('controller', 'kp'): 0.9, ('camera', 'seed'): 5, ('mocap', 'seed'): 5}),
+])
+def test_every_node_sees_the_launchers_plan(tmp_path, argv, expect):
+    plan = launcher.build_plan(launcher.parse_args(argv))
+    extra = launcher.write_overrides(tmp_path, plan)
+    for spec in plan['nodes']:
+        files = graph_desc.param_files(spec) + [plan['scenario'].path, extra]
+        seen = flatten(_node_sees(spec, files))
+        wanted = flatten(plan['resolved'][spec.name])
+        if spec.name == 'recorder':
+            wanted['output_dir'] = str(tmp_path / 'bag')
+        assert seen == wanted, spec.name
+        for (node, name), value in expect.items():
+            if node == spec.name:
+                assert seen[name] == value, (node, name)

@@ -1,0 +1,31 @@
+"""The launcher's plan: a bad value is blamed on where it came from."""
+from __future__ import annotations
+
+import pytest
+
+from ssm_tools import launcher
+
+
+def _refusal(argv: list[str]) -> str:
+    with pytest.raises(launcher.LaunchError) as exc:
+        launcher.build_plan(launcher.parse_args(argv))
+    return str(exc.value)
+
+
+def test_a_bad_override_is_blamed_on_the_command_line_not_the_scenario():
+    # the scenario sets friction.model too; the bad value is the command line's
+    msg = _refusal(['--param', 'vehicle_sim.friction.model=dry'])
+    assert msg.startswith('command line (--param or a run option): vehicle_sim.friction.model: '), msg
+    assert 'high_speed.yaml' not in msg and "'dry' is not one of variable, static" in msg
+
+
+def test_a_bad_scenario_value_is_still_blamed_on_its_line(tmp_path):
+    sc = tmp_path / 's.yaml'
+    sc.write_text('controller:\n  ros__parameters:\n    kp: 9.0\n')
+    assert _refusal(['--scenario', str(sc), '--duration', '1']).startswith(f'{sc}:3: controller.kp')
+
+
+@pytest.mark.parametrize('argv', [['--duration', '0'], ['--laps', '0']])
+def test_zero_length_says_that_zero_means_no_end(argv):
+    msg = _refusal(argv)
+    assert 'needs an end' in msg and 'mean "no end"' in msg and 'in the scenario' not in msg
