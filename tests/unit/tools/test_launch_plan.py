@@ -29,3 +29,18 @@ def test_a_bad_scenario_value_is_still_blamed_on_its_line(tmp_path):
 def test_zero_length_says_that_zero_means_no_end(argv):
     msg = _refusal(argv)
     assert 'needs an end' in msg and 'mean "no end"' in msg and 'in the scenario' not in msg
+
+
+def _stats(mode='realtime', steps=3000, behind=0, late=0, lag=1.0):
+    return {'mode': mode, 'steps': steps, 'steps_over_2ms': behind, 'late_steps': late,
+            'worst_lag_ms': lag}
+
+
+def test_a_realtime_run_that_fell_behind_is_flagged_with_its_figures():
+    msg = launcher.realtime_warning(_stats(behind=2409, late=2972, lag=243.4))
+    assert msg.startswith('warning: realtime run fell behind the wall clock: 2409 of 3000 steps')
+    assert '(80.3 %), 2972 late commands, worst lag 243.4 ms' in msg and 'lockstep' in msg
+    assert launcher.realtime_warning(_stats(behind=30)) is None  # 1 %: within the target
+    assert launcher.realtime_warning(_stats(behind=31)) is not None
+    assert launcher.realtime_warning(_stats(mode='lockstep', behind=2000)) is None
+    assert launcher.realtime_warning(None) is None  # no stats line (plant failed early)

@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from ssm_tools import scenario as scn
+from ssm_tools.bench_graph import plant_stats
 from ssm_tools.processes import Graph, NodeProcess, node_argv
 from ssm_vehicle_sim import graph as graph_desc
 
@@ -224,8 +225,9 @@ def run(args: argparse.Namespace) -> int:
         for s, h in old.items():
             signal.signal(s, h)
     wall = time.monotonic() - t0
+    stats = plant_stats(g.by_name(graph_desc.PLANT).log_path)
     summary = {'scenario': str(plan['scenario'].path), 'out': str(out), 'wall_time_s': round(wall, 3),
-               'exit_codes': codes, 'argv': sys.argv[1:]}
+               'exit_codes': codes, 'argv': sys.argv[1:], 'plant': stats}
     try:
         (out / 'run.json').write_text(json.dumps(summary, indent=2))
     except OSError as exc:
@@ -239,16 +241,44 @@ def run(args: argparse.Namespace) -> int:
         if free < 2**20:  # the node's own message may not have fitted in its log
             print(f'error: the disk holding {out} is full ({free} B free); free some space, then '
                   f'run `scripts/bag repair {out / "bag"}`', file=sys.stderr)
+        elif not args.no_record and not (out / 'bag' / 'metadata.yaml').exists():
+            print(f'the bag was not closed: run `scripts/bag repair {out / "bag"}` to recover '
+                  f'what was recorded', file=sys.stderr)
         return EXIT_NODE_FAILED
     recorded = not args.no_record
     if recorded:
         print(f'bag:     {out / "bag"}')
     if stop_signal:
-        print(f'stopped by {signal.Signals(stop_signal[0]).name}; outputs in {out}', file=sys.stderr)
+        print(f'stopped by {signal.Signals(stop_signal[0]).name}; outputs in {out}'
+              + (f'; `scripts/analyze {out / "bag"}` analyses what was recorded' if recorded else ''),
+              file=sys.stderr)
         return 128 + stop_signal[0]
-    if recorded and not args.no_analysis:
-        return analyse(out)
-    return EXIT_OK
+    code = analyse(out) if recorded and not args.no_analysis else EXIT_OK
+    warning = realtime_warning(stats)
+    if warning:
+        print(warning, file=sys.stderr)
+    return code
+
+
+#: share of steps more than 2 ms behind the wall clock above which a realtime run is flagged
+REALTIME_LATE_WARN = 0.01
+
+
+def realtime_warning(stats: dict | None) -> str | None:
+    """A warning when a realtime run fell behind the wall clock on more than 1 % of its steps.
+
+    Then the commands reached the plant late, so the run shows this machine's load, not the
+    model (the car may even lose the tape); lockstep, the default, has no such effect.
+    """
+    if not stats or stats.get('mode') != 'realtime' or not stats.get('steps'):
+        return None
+    steps, behind, late = stats['steps'], stats['steps_over_2ms'], stats['late_steps']
+    if behind <= REALTIME_LATE_WARN * steps:
+        return None
+    return (f'warning: realtime run fell behind the wall clock: {behind} of {steps} steps more than '
+            f'2 ms behind ({100 * behind / steps:.1f} %), {late} late commands, worst lag '
+            f'{stats["worst_lag_ms"]:.1f} ms; the results show this machine\'s load, not the '
+            f'model: run in lockstep (without --realtime) for them')
 
 
 def analyse(out: Path) -> int:
