@@ -82,3 +82,16 @@ def test_run_time_nan_inf_refused_where_rclpy_has_no_range(ros_context, value):
         assert state['p'].fixed == 2.0
     finally:
         node.destroy_node()
+
+
+@pytest.mark.parametrize('content,needle', [(None, 'Error opening YAML file'),
+                                            ('camera:\n  ros__parameters:\n   seed: [1\n',
+                                             'Error parsing')])
+def test_an_unreadable_params_file_exits_2_naming_it_without_a_traceback(tmp_path, content, needle):
+    path = tmp_path / 'params.yaml'
+    if content is not None:
+        path.write_text(content)
+    res = _run_node('camera', '--params-file', str(path))
+    assert res.returncode == 2, res.stderr
+    assert f"[camera] bad command line: Couldn't parse params file: '--params-file {path}'" in res.stderr
+    assert needle in res.stderr and 'Traceback' not in res.stderr

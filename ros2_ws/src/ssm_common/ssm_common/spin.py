@@ -110,7 +110,12 @@ def run_nodes(make_nodes: Callable[[object, StopFlag], list[Node]], *, name: str
     closed (their ``close()``, if any) in reverse order of creation, then destroyed.
     """
     context = rclpy.Context()
-    rclpy.init(args=list(args), context=context, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        rclpy.init(args=list(args), context=context, signal_handler_options=SignalHandlerOptions.NO)
+    except RuntimeError as exc:  # rclpy's RCLError: the --ros-args cannot be used
+        why = str(exc).split(', at ')[0].removeprefix('failed to initialize rcl: ')
+        print(f'[{name}] bad command line: {why}', file=sys.stderr, flush=True)
+        return EXIT_BAD_PARAMETERS
     stop = StopFlag()
 
     def on_signal(signum, _frame):

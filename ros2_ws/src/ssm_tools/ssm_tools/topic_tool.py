@@ -284,13 +284,19 @@ def _nonnegative(text: str) -> int:
     return value
 
 
+#: default --spin-time [s]: ros2cli's 0.5 s missed two of a running graph's three
+#: subscribers of /ssm/vehicle/odom on this 2-core machine under load
+SPIN_TIME_S = 2.0
+
+
 def parser() -> argparse.ArgumentParser:
     """Command line of ``scripts/topic``."""
     p = argparse.ArgumentParser(prog='topic', description='ros2 topic list/echo/hz/info without ros2cli')
     common = argparse.ArgumentParser(add_help=False)
-    common.add_argument('--spin-time', type=float, default=0.5,
+    common.add_argument('--spin-time', type=float, default=SPIN_TIME_S,
                         help='seconds of discovery after the first other node / the topic '
-                        'appeared, before listing / counting (default: 0.5)')
+                        f'appeared, before listing / counting (default: {SPIN_TIME_S:g}; there is '
+                        'no ros2 daemon holding the graph)')
     common.add_argument('--wait', type=float, default=5.0,
                         help='seconds to wait for TOPIC (list: any other node) to appear '
                         '(default: 5)')
@@ -351,4 +357,5 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == '__main__':
-    sys.exit(main())
+    from ssm_tools.cli_exit import run_main
+    sys.exit(run_main(main))

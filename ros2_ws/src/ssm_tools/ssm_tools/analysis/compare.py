@@ -116,4 +116,5 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == '__main__':
-    sys.exit(main())
+    from ssm_tools.cli_exit import run_main
+    sys.exit(run_main(main))
