@@ -42,7 +42,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     length = ap.add_mutually_exclusive_group()
     length.add_argument('--duration', type=float, help='sim time to run [s]')
     length.add_argument('--laps', type=int, help='laps of the front axle to run')
-    ap.add_argument('--seed', type=int, help='seed of every random source (camera noise, mocap noise)')
+    ap.add_argument('--seed', type=int, help='seed of every random source (camera noise, mocap noise and occlusion)')
     ap.add_argument('--realtime', action='store_true', help='wall-clock paced instead of lockstep')
     ap.add_argument('--out', help='output folder (default runs/<timestamp>/)')
     ap.add_argument('--no-record', action='store_true', help='do not record a bag (no analysis)')
