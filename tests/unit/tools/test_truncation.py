@@ -249,3 +249,28 @@ def test_a_malformed_message_is_a_named_error_that_points_to_the_raw_bytes(tmp_p
     with pytest.raises(BagCorruptError, match=r"not a valid nav_msgs/msg/Odometry .*read_raw\('/ssm/vehicle/odom'\)"):
         list(b.read('/ssm/vehicle/odom'))
     assert [data for _, data in b.read_raw('/ssm/vehicle/odom')] == [b'\x00\x01\x00\x00' + bytes(10)]
+
+
+@pytest.mark.parametrize('dropped,verdict,says', [
+    (1, 0, 'ok  /ssm/vehicle/odom: 299 messages, expected 300, 1 short at the end (the run stopped mid-pipeline), missing 0'),
+    (5, 1, 'BAD /ssm/vehicle/odom: 295 messages, expected 300, 5 missing at the end, missing 0'),
+])
+def test_check_tells_a_short_end_from_a_loss(tmp_path, dropped, verdict, says):
+    # a run stopped by a signal (or repaired) ends mid-pipeline: a topic a step or two short
+    # of /clock at the end is not a loss; found by a new-user walk-through, where such a bag
+    # said "BAD ... missing 0 in 0 gaps" with no reason
+    d = tmp_path / 'bag'
+    write_synth_bag(d, Synth(steps=300, drop_odom=tuple(range(300 - dropped, 300))))
+    out = subprocess.run([sys.executable, '-m', 'ssm_tools.bag_cli', 'check', str(d)],
+                         capture_output=True, text=True, timeout=60)
+    assert out.returncode == verdict and says in out.stdout, out.stdout
+
+
+def test_a_bag_missing_only_its_metadata_loses_no_bytes(intact, tmp_path):
+    src, original = intact
+    d = tmp_path / 'bag'
+    shutil.copytree(src, d)
+    (d / 'metadata.yaml').unlink()
+    report = repair(d)
+    assert report.rewritten and messages_in(d) == original
+    assert report.lost_tail_bytes == 0 and 'lost tail 0 bytes' in report.text()  # the index is rebuilt, not lost

@@ -55,12 +55,21 @@ def cmd_check(args: argparse.Namespace) -> int:
         spec = TOPICS.get(topic) or spec_for(topic, b.topics()[topic])
         g = check_stamps(spec, t)
         exp = None if end is None or g.first_ns is None else expected_count(spec, g.first_ns, end)
-        bad = not g.ok or (exp is not None and exp != g.count)
+        tail = 0 if exp is None else max(0, exp - g.count - g.missing)  # short after the last
+        bad = not g.ok or (exp is not None and g.count > exp) or tail > END_SLACK_STEPS
         clean &= not bad
         extra = f', expected {exp}' if exp is not None else ''
+        if tail:
+            extra += (f', {tail} short at the end (the run stopped mid-pipeline)'
+                      if tail <= END_SLACK_STEPS else f', {tail} missing at the end')
         print(f'{"BAD " if bad else "ok  "}{topic}: {g.count} messages{extra}, missing '
               f'{g.missing} in {g.gaps} gaps, {g.out_of_order} out of order, {g.off_grid} off grid')
     return 0 if clean else 1
+
+
+#: steps a topic may end short of /clock without being counted as lost: a run stopped by a
+#: signal (or a repaired one) ends mid-pipeline (state, frame, command of the last steps)
+END_SLACK_STEPS = 3
 
 
 def cmd_repair(args: argparse.Namespace) -> int:

@@ -105,7 +105,8 @@ def _salvage_custom_data(bag_dir: Path) -> dict[str, str]:
 
 
 def _scan(mcap_path: Path) -> tuple[dict[int, Schema], dict[int, Channel], list[Message], int]:
-    """Schemas, channels and messages of the readable prefix, and that prefix's length [B]."""
+    """Schemas, channels and messages of the readable prefix, and that prefix's length [B]
+    (the whole file when the data section ends intact: the index after it is not data)."""
     size = mcap_path.stat().st_size
     schemas: dict[int, Schema] = {}
     channels: dict[int, Channel] = {}
@@ -138,6 +139,7 @@ def _scan(mcap_path: Path) -> tuple[dict[int, Schema], dict[int, Channel], list[
                     messages.append(r)
             good = reader._stream.count
             if isinstance(rec, (DataEnd, Footer)):
+                good = size  # every message is read; what follows is the index, rebuilt
                 break
     return schemas, channels, messages, good
 
