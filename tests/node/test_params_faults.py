@@ -32,7 +32,8 @@ def _run_node(name: str, *ros_args: str) -> subprocess.CompletedProcess:
 @pytest.mark.parametrize('node,ros_args,needle', [
     ('controller', ('-p', 'kp:=7.5'), 'kp: 7.5 is out of range; allowed range is [0, 5]'),
     ('controller', ('-p', 'kp:=.nan'), 'kp: nan is not a finite number; allowed range is [0, 5]'),
-    ('controller', ('-p', 'kp:=fast'), "kp: expected a number [-], got 'fast'"),
+    ('controller', ('-p', 'kp:=fast'), "kp: expected a number, got 'fast'"),
+    ('controller', ('-p', 'steer_limit:=fast'), "steer_limit: expected a number [rad], got 'fast'"),
     ('vehicle_sim', ('-p', 'sim.physics_step:=.inf'), 'sim.physics_step: inf is not a finite number'),
     # only a lower bound: rclpy's range would let inf through
     ('vehicle_sim', ('-p', 'vehicle.mass:=.inf'), 'vehicle.mass: inf is not a finite number; allowed range is [0.01, inf] kg'),
@@ -48,6 +49,7 @@ def test_bad_command_line_parameter_exits_2_with_one_line(node, ros_args, needle
     assert res.returncode == 2, (res.returncode, lines)
     assert len(lines) == 1, lines
     assert lines[0].startswith(f'[{node}] parameter error: ') and needle in lines[0], lines[0]
+    assert not lines[0].endswith(' -'), lines[0]  # no unit printed for a dimensionless value
 
 
 def test_bad_params_file_exits_2_naming_the_bound(tmp_path):

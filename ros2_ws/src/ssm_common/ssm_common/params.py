@@ -129,7 +129,8 @@ def check_value(p: FlatParam, value: Any) -> Any:
         return value
     if p.type in (int, float):
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ParameterError(f'{name}: expected a number [{spec.unit}], got {value!r}')
+            unit = '' if spec.unit in ('', '-') else f' [{spec.unit}]'
+            raise ParameterError(f'{name}: expected a number{unit}, got {value!r}')
         if p.type is int and not isinstance(value, int):
             if not float(value).is_integer():
                 raise ParameterError(f'{name}: expected an integer, got {value!r}')
@@ -157,7 +158,8 @@ def _bounds_text(spec: ParamSpec) -> str:
 
 
 def _range_text(spec: ParamSpec) -> str:
-    return f'{_bounds_text(spec)} {spec.unit}'.rstrip()
+    unit = '' if spec.unit in ('', '-') else f' {spec.unit}'  # '-': dimensionless
+    return f'{_bounds_text(spec)}{unit}'
 
 
 def from_flat(cls: type, values: Mapping[str, Any], *, strict: bool = True, prefix: str = '') -> Any:
