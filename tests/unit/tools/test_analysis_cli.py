@@ -5,7 +5,9 @@ import json
 
 import pytest
 
+from ssm_tools import bag
 from ssm_tools.analysis import cli, compare
+from ssm_tools.errors import BagNotFoundError
 from tools_synth import Synth, write_synth_bag
 
 
@@ -53,3 +55,26 @@ def test_compare_tabulates_side_by_side(two_bags, capsys):
     assert '| mean front axle speed | 2.000 m/s | 1.000 m/s |' in text
     runs = json.loads((out / 'compare_metrics.json').read_text())
     assert [r['run'] for r in runs] == ['fast', 'slow']
+
+
+def test_a_run_folder_is_taken_for_its_bag_and_runs_can_be_labelled(two_bags, capsys):
+    # new-user walk-through: "scripts/analyze runs/x" failed with "holds no .mcap file"
+    assert cli.main([str(two_bags / 'fast')]) == 0
+    assert 'laps completed 1' in capsys.readouterr().out
+    with pytest.raises(BagNotFoundError, match=f'looks like a run folder: its bag is {two_bags / "fast" / "bag"}'):
+        bag.open_bag(two_bags / 'fast')  # the library takes paths as given, and says what was meant
+    out = two_bags / 'cmp_labels'
+    assert compare.main([str(two_bags / 'fast'), str(two_bags / 'slow'), '--out', str(out),
+                         '--label', '2 m/s', '--label', '1 m/s']) == 0
+    assert (out / 'compare_metrics.md').read_text().splitlines()[0] == '| metric | 2 m/s | 1 m/s |'
+    with pytest.raises(SystemExit) as exc:
+        compare.main([str(two_bags / 'fast'), str(two_bags / 'slow'), '--out', str(out),
+                      '--label', 'only one'])
+    assert exc.value.code == 2 and '1 --label for 2 bags' in capsys.readouterr().err
+
+
+def test_a_folder_without_a_bag_says_so(tmp_path, capsys):
+    (tmp_path / 'run' / 'bag').mkdir(parents=True)
+    (tmp_path / 'run' / 'bag' / 'notes.txt').write_text('x')
+    assert cli.main([str(tmp_path / 'run' / 'bag')]) == 2
+    assert 'holds no .mcap file' in capsys.readouterr().err

@@ -47,6 +47,15 @@ except ImportError:  # pragma: no cover - zstandard comes with mcap's extras
     pass
 
 
+def bag_dir_of(path: Path | str) -> Path:
+    """The bag directory meant by a command-line path: a run folder (``runs/x``, holding
+    ``bag/`` and no .mcap file) means its ``bag/``; anything else is taken as given."""
+    path = Path(path)
+    if path.is_dir() and (path / 'bag').is_dir() and not any(path.glob('*.mcap')):
+        return path / 'bag'
+    return path
+
+
 def find_mcap(bag_dir: Path) -> Path:
     """The single .mcap file of a bag directory.
 
@@ -57,7 +66,9 @@ def find_mcap(bag_dir: Path) -> Path:
         raise BagNotFoundError(f'{bag_dir} is not a bag directory (no such directory)')
     files = sorted(p for p in bag_dir.iterdir() if p.suffix == '.mcap')
     if not files:
-        raise BagNotFoundError(f'{bag_dir} holds no .mcap file; not a bag')
+        hint = (f'; it looks like a run folder: its bag is {bag_dir / "bag"}'
+                if (bag_dir / 'bag').is_dir() else '')
+        raise BagNotFoundError(f'{bag_dir} holds no .mcap file; not a bag{hint}')
     if len(files) > 1:
         raise BagNotFoundError(f'{bag_dir} holds {len(files)} .mcap files '
                                f'({", ".join(p.name for p in files)}); ssm-sim bags have one')

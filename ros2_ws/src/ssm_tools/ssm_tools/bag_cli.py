@@ -11,7 +11,7 @@ import json
 import sys
 from pathlib import Path
 
-from ssm_tools.bag import open_bag
+from ssm_tools.bag import bag_dir_of, open_bag
 from ssm_tools.errors import BagError
 from ssm_tools.gaps import check_stamps
 from ssm_tools.recorder import REPORT_NAME
@@ -21,7 +21,7 @@ from ssm_tools.topics import TOPICS, expected_count, spec_for
 
 def cmd_info(args: argparse.Namespace) -> int:
     """Print what is in the bag."""
-    b = open_bag(args.bag)
+    b = open_bag(bag_dir_of(args.bag))
     md = b.metadata
     start = md['starting_time']['nanoseconds_since_epoch']
     dur = md['duration']['nanoseconds']
@@ -44,7 +44,7 @@ def cmd_info(args: argparse.Namespace) -> int:
 
 def cmd_check(args: argparse.Namespace) -> int:
     """Verify the bag and the stamp grid of each topic; 0 when clean, 1 otherwise."""
-    b = open_bag(args.bag)
+    b = open_bag(bag_dir_of(args.bag))
     times = b.log_times()
     clock = times.get('/clock')
     end = int(clock.max()) if clock is not None and len(clock) else None
@@ -74,7 +74,7 @@ END_SLACK_STEPS = 3
 
 def cmd_repair(args: argparse.Namespace) -> int:
     """Repair the bag in place and print what was recovered and lost."""
-    report = repair(args.bag, force=args.force)
+    report = repair(bag_dir_of(args.bag), force=args.force)
     print(json.dumps(report.to_dict(), indent=1) if args.json else report.text())
     return 0
 

@@ -15,6 +15,7 @@ from pathlib import Path
 
 from ssm_tools.analysis import figures, metrics
 from ssm_tools.analysis.run import load_run
+from ssm_tools.bag import bag_dir_of
 from ssm_tools.errors import BagError
 
 
@@ -70,9 +71,10 @@ def _json_default(o):
 def main(argv: list[str] | None = None) -> int:
     """Entry point of scripts/analyze."""
     ap = argparse.ArgumentParser(prog='scripts/analyze', description=__doc__.split('\n')[0])
-    ap.add_argument('bag', type=Path, help='bag directory (OUT/bag)')
+    ap.add_argument('bag', type=Path, help='bag directory (OUT/bag), or the run folder OUT')
     ap.add_argument('--out', type=Path, default=None, help='output directory')
     args = ap.parse_args(argv)
+    args.bag = bag_dir_of(args.bag)
     out = args.out or args.bag.resolve().parent
     try:
         m = analyze(args.bag, out)

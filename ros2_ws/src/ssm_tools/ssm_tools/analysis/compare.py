@@ -15,6 +15,7 @@ from typing import Any, Callable
 from ssm_tools.analysis import figures, metrics
 from ssm_tools.analysis.cli import _json_default
 from ssm_tools.analysis.run import load_run
+from ssm_tools.bag import bag_dir_of
 from ssm_tools.errors import BagError
 
 COLOURS = ('tab:blue', 'tab:red', 'tab:green', 'tab:purple', 'tab:orange', 'tab:brown',
@@ -74,10 +75,17 @@ def table(all_metrics: list[dict]) -> str:
     return '\n'.join(lines)
 
 
-def compare(bags: list[Path], out: Path) -> list[dict]:
-    """Load each run, write the overlays and the tables into ``out``; return all metrics."""
+def compare(bags: list[Path], out: Path, labels: list[str] | None = None) -> list[dict]:
+    """Load each run, write the overlays and the tables into ``out``; return all metrics.
+
+    ``labels`` name the runs in the legends and the table (default: their folder names).
+    """
+    if labels is not None and len(labels) != len(bags):
+        raise ValueError(f'{len(labels)} labels for {len(bags)} bags; give one --label per bag')
     out.mkdir(parents=True, exist_ok=True)
     runs = [load_run(b) for b in bags]
+    for r, label in zip(runs, labels or []):
+        r.name = label
     names = [r.name for r in runs]
     for i, r in enumerate(runs):  # make legend labels unique
         if names.count(r.name) > 1:
@@ -102,11 +110,17 @@ def compare(bags: list[Path], out: Path) -> list[dict]:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of scripts/compare."""
     ap = argparse.ArgumentParser(prog='scripts/compare', description=__doc__.split('\n')[0])
-    ap.add_argument('bags', type=Path, nargs='+', help='bag directories')
+    ap.add_argument('bags', type=Path, nargs='+', help='bag directories (or run folders)')
     ap.add_argument('--out', type=Path, required=True, help='output directory')
+    ap.add_argument('--label', action='append', metavar='NAME',
+                    help='name of a run in legends and table, once per bag in order '
+                    '(default: the folder names)')
     args = ap.parse_args(argv)
+    args.bags = [bag_dir_of(b) for b in args.bags]
+    if args.label and len(args.label) != len(args.bags):
+        ap.error(f'{len(args.label)} --label for {len(args.bags)} bags; give one per bag, in order')
     try:
-        all_metrics = compare(args.bags, args.out)
+        all_metrics = compare(args.bags, args.out, args.label)
     except BagError as exc:
         print(f'error: {type(exc).__name__}: {exc}', file=sys.stderr)
         return 2
