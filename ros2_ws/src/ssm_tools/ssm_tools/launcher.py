@@ -130,11 +130,18 @@ def write_overrides(out: Path, plan: dict[str, Any]) -> Path:
     return graph_desc.write_params_file(out / 'launch_overrides.yaml', values)
 
 
+#: wall seconds between progress lines when stderr is not a terminal (a log file)
+PROGRESS_LOG_PERIOD_S = 5.0
+
+
 class Progress:
-    """One-line progress display fed by /ssm/vehicle/status (10 Hz)."""
+    """Progress fed by /ssm/vehicle/status (10 Hz): one line updated in place on a terminal,
+    a plain line every ``PROGRESS_LOG_PERIOD_S`` otherwise."""
 
     def __init__(self, quiet: bool) -> None:
         self.quiet = quiet
+        self.tty = sys.stderr.isatty()
+        self._next_line_s = 0.0
         self.last: dict[str, float] = {}
         self._node = None
         self._ctx = None
@@ -162,16 +169,20 @@ class Progress:
         if self.quiet or not self.last:
             return
         s = self.last
-        line = (f'\rsim {s.get("sim_time", 0.0):7.3f} s | RTF {s.get("real_time_factor", 0.0):4.2f} | '
+        line = (f'sim {s.get("sim_time", 0.0):7.3f} s | RTF {s.get("real_time_factor", 0.0):4.2f} | '
                 f'lap {int(s.get("lap", 0))} | {s.get("speed", 0.0):4.2f} m/s | wall {wall_elapsed:6.1f} s ')
-        print(line, end='', file=sys.stderr, flush=True)
+        if self.tty:
+            print('\r' + line, end='', file=sys.stderr, flush=True)
+        elif wall_elapsed >= self._next_line_s:  # a log file: one plain line every 5 s
+            self._next_line_s = wall_elapsed + PROGRESS_LOG_PERIOD_S
+            print(line.rstrip(), file=sys.stderr, flush=True)
 
     def close(self) -> None:
         if self._node is not None:
             import rclpy
             self._node.destroy_node()
             rclpy.try_shutdown(context=self._ctx)
-            if not self.quiet and self.last:
+            if not self.quiet and self.last and self.tty:
                 print(file=sys.stderr)
 
 
