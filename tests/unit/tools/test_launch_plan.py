@@ -44,3 +44,16 @@ def test_a_realtime_run_that_fell_behind_is_flagged_with_its_figures():
     assert launcher.realtime_warning(_stats(behind=31)) is not None
     assert launcher.realtime_warning(_stats(mode='lockstep', behind=2000)) is None
     assert launcher.realtime_warning(None) is None  # no stats line (plant failed early)
+
+
+def test_progress_to_a_log_file_is_a_plain_line_every_5_s(capsys):
+    p = launcher.Progress(quiet=False)
+    assert not p.tty  # pytest's captured stderr is no terminal
+    p._node = object()  # noqa: SLF001 - no ROS here: feed the status by hand
+    p._ex = type('Ex', (), {'spin_once': lambda self, timeout_sec: None})()  # noqa: SLF001
+    p.last = {'sim_time': 1.5, 'real_time_factor': 0.8, 'lap': 1, 'speed': 2.0}
+    for wall in (0.0, 1.0, 4.9, 5.0, 9.9, 10.2):
+        p.poll(wall)
+    err = capsys.readouterr().err
+    assert '\r' not in err
+    assert [line.split('wall')[1].strip() for line in err.splitlines()] == ['0.0 s', '5.0 s', '10.2 s']
