@@ -29,7 +29,7 @@ def test_ci_runs_exactly_the_readme_test_command():
 
 
 def test_scripts_are_executable():
-    for name in ('run', 'test', 'analyze', 'compare', 'bag', 'topic', 'bench'):
+    for name in ('run', 'test', 'analyze', 'compare', 'bag', 'topic', 'param', 'bench'):
         path = ROOT / 'scripts' / name
         assert path.is_file() and os.access(path, os.X_OK), name
 

@@ -10,7 +10,8 @@ from ssm_tools.cli_exit import EXIT_BROKEN_PIPE
 
 
 @pytest.mark.parametrize('module', ['ssm_tools.bag_cli', 'ssm_tools.analysis.cli',
-                                    'ssm_tools.analysis.compare', 'ssm_tools.topic_tool'])
+                                    'ssm_tools.analysis.compare', 'ssm_tools.topic_tool',
+                                    'ssm_tools.param_tool'])
 def test_every_tool_ends_through_run_main(module):
     import importlib.util
     source = open(importlib.util.find_spec(module).origin).read()
