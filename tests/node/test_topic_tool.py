@@ -32,6 +32,7 @@ ROOT = Path(__file__).resolve().parents[2]
 CHATTER = '/topic_tool_test/chatter'
 MARKERS = '/topic_tool_test/markers'
 LATCHED = '/topic_tool_test/latched'
+STAMPED = '/topic_tool_test/stamped'  # 50 Hz of wall time, stamps 1 ms apart: 1 kHz of sim time
 NODE = 'topic_tool_test_pub'
 
 
@@ -53,14 +54,19 @@ def publishers():
     node = rclpy.create_node(NODE, context=context)
     chatter = node.create_publisher(String, CHATTER, QoSProfile(depth=10))
     markers = node.create_publisher(PoseArray, MARKERS, qos.stream())
+    stamped = node.create_publisher(PoseArray, STAMPED, qos.stream())
     node.create_publisher(String, LATCHED, qos.latched()).publish(String(data='latched-once'))
     stop = threading.Event()
 
     def loop() -> None:
-        hello, poses = String(data='hello'), _markers()
+        hello, poses, sim = String(data='hello'), _markers(), PoseArray()
+        k = 0
         while not stop.wait(0.02):
             chatter.publish(hello)
             markers.publish(poses)
+            k += 1
+            sim.header.stamp.sec, sim.header.stamp.nanosec = divmod(k * 1_000_000, 1_000_000_000)
+            stamped.publish(sim)
     thread = threading.Thread(target=loop, daemon=True)
     thread.start()
     try:
@@ -173,3 +179,24 @@ def test_yaml_of_arrays_like_ros2cli():
     assert odom['pose']['covariance'] == '<array type: double[36]>'
     assert yaml.safe_load(message_to_yaml(Odometry()))['pose']['covariance'] == [0.0] * 36
     assert yaml.safe_load(message_to_yaml(img, no_str=True))['encoding'] == '<string length: <5>>'
+
+
+def test_hz_sim_time_counts_per_second_of_the_stamps(publishers):
+    proc = subprocess.Popen([sys.executable, '-m', 'ssm_tools.topic_tool', 'hz', STAMPED,
+                             '--window', '5', '--sim-time'], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env=dict(os.environ))
+    try:
+        rates = []
+        for line in proc.stdout:  # a best-effort subscription may miss a message: then 833
+            if line.startswith('average rate (sim time): '):
+                rates.append(line.split(': ')[1].strip())
+                if rates[-1] == '1000.000' or len(rates) == 5:
+                    break
+        assert '1000.000' in rates, rates
+        proc.send_signal(signal.SIGINT)
+        proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    res = tool('hz', CHATTER, '--sim-time')
+    assert res.returncode == 1 and 'has no header stamp; --sim-time needs one' in res.stderr

@@ -11,8 +11,9 @@ Behaves like its ros2cli namesakes (Jazzy) with a direct node (no daemon):
   (as ``ros2 topic echo`` does), so transient-local topics deliver their history. Arrays,
   strings and bytes longer than ``--truncate-length`` (128) are cut with ``'...'``;
   ``--no-arr`` prints ``<sequence type: T, length: N>`` / ``<array type: T[N]>`` instead.
-* ``hz TOPIC [--window N]``: once a second, the rate over the last N arrival intervals
-  (wall clock, serialized messages: no deserialisation cost at 1 kHz).
+* ``hz TOPIC [--window N] [--sim-time]``: once a second, the rate over the last N arrival
+  intervals (wall clock; with ``--sim-time`` over the header stamps, i.e. per sim second),
+  on serialized messages: no deserialisation cost at 1 kHz.
 * ``info TOPIC [--verbose]``: type, publisher and subscription counts (and endpoints).
 
 The caller's ``ROS_DOMAIN_ID`` and discovery settings apply. A topic that does not appear
@@ -41,6 +42,8 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profi
 from rclpy.signals import SignalHandlerOptions
 from rclpy.topic_or_service_is_hidden import topic_or_service_is_hidden
 from rosidl_parser import definition as idl
+
+from ssm_common import raw_cdr
 
 DEFAULT_TRUNCATE_LENGTH = 128
 DEFAULT_WINDOW = 10000
@@ -237,13 +240,27 @@ def cmd_echo(g: Graph, args: argparse.Namespace) -> None:
     g.spin_for(-1, lambda: bool(limit) and received >= limit)
 
 
+def stamped(type_name: str) -> bool:
+    """Whether messages of ``type_name`` begin with a time stamp (a Header, or a Clock)."""
+    if type_name == 'rosgraph_msgs/msg/Clock':
+        return True
+    fields = message_class(type_name).get_fields_and_field_types()
+    return next(iter(fields.items()), (None, None)) == ('header', 'std_msgs/Header')
+
+
 def cmd_hz(g: Graph, args: argparse.Namespace) -> None:
     name, type_name = g.resolve(args.topic, args.wait)
+    if args.sim_time and not stamped(type_name):
+        raise ToolError(f'{name} ({type_name}) has no header stamp; --sim-time needs one')
     arrivals: list[int] = []
     last_report = [0]
+    clock = raw_cdr.clock_ns if args.sim_time else (lambda _data: time.monotonic_ns())
 
-    def on_message(_data: bytes) -> None:
-        arrivals.append(time.monotonic_ns())
+    def on_message(data: bytes) -> None:
+        try:
+            arrivals.append(clock(data))
+        except raw_cdr.CdrDecodeError:
+            return
         if len(arrivals) > args.window + 1:
             del arrivals[:len(arrivals) - args.window - 1]
 
@@ -252,7 +269,9 @@ def cmd_hz(g: Graph, args: argparse.Namespace) -> None:
             return
         last_report[0] = arrivals[-1]
         d = np.diff(np.array(arrivals, dtype=np.int64)) / 1e9
-        print(f'average rate: {1.0 / d.mean():.3f}\n\tmin: {d.min():.3f}s max: {d.max():.3f}s '
+        if not d.mean() > 0:
+            return  # stamps not advancing (paused, or a publisher without sim time)
+        print(f'average rate{" (sim time)" if args.sim_time else ""}: {1.0 / d.mean():.3f}\n\tmin: {d.min():.3f}s max: {d.max():.3f}s '
               f'std dev: {d.std():.5f}s window: {len(d) + 1}', flush=True)
 
     g.node.create_subscription(message_class(type_name), name, on_message,
@@ -321,6 +340,10 @@ def parser() -> argparse.ArgumentParser:
     s.add_argument('topic')
     s.add_argument('-w', '--window', type=int, default=DEFAULT_WINDOW,
                    help=f'intervals in the average (default: {DEFAULT_WINDOW})')
+    s.add_argument('--sim-time', action='store_true',
+                   help='rate per second of the messages\' header stamps (sim time) instead of '
+                   'per wall second of their arrival: a lockstep run at RTF 0.6 shows 1000, '
+                   'not 600, for the 1 kHz topics')
     s.set_defaults(run=cmd_hz)
     s = sub.add_parser('info', parents=[common], help='type and endpoint counts of a topic')
     s.add_argument('topic')
