@@ -57,3 +57,12 @@ def test_progress_to_a_log_file_is_a_plain_line_every_5_s(capsys):
     err = capsys.readouterr().err
     assert '\r' not in err
     assert [line.split('wall')[1].strip() for line in err.splitlines()] == ['0.0 s', '5.0 s', '10.2 s']
+
+
+def test_a_misspelt_name_gets_a_suggestion(tmp_path):
+    sc = tmp_path / 's.yaml'
+    sc.write_text('vehicle_sim:\n  ros__parameters:\n    sim:\n      duratoin: 2.0\n')
+    msg = _refusal(['--scenario', str(sc)])
+    assert f"{sc}:4: unknown parameter 'sim.duratoin' of node vehicle_sim (did you mean 'sim.duration'?)" in msg
+    msg = _refusal(['--param', 'controller.kpp=1.0'])
+    assert msg.startswith("--param controller.kpp: unknown parameter (did you mean 'kp'?)"), msg

@@ -155,9 +155,12 @@ def parse_args(argv):
     ap.add_argument('--repeat', type=int, default=3, help='repetitions per figure (default 3)')
     ap.add_argument('--duration', type=float, default=5.0, help='sim seconds per run (default 5)')
     ap.add_argument('--realtime-duration', type=float,
-                    help='sim seconds of the realtime runs (default: --duration)')
-    ap.add_argument('--scenario', default='high_speed')
-    ap.add_argument('--seed', type=int, default=1)
+                    help='sim seconds of the realtime runs (default: --duration; the README\'s '
+                    '60 s figures: --only realtime --repeat 1 --realtime-duration 60)')
+    ap.add_argument('--scenario', default='high_speed',
+                    help='scenario of every graph run, as for scripts/run (default high_speed)')
+    ap.add_argument('--seed', type=int, default=1,
+                    help='seed of every random source in every run (default 1)')
     ap.add_argument('--short', action='store_true', help='CI form: 2 s sim, 1 repetition')
     ap.add_argument('--out', help='output folder (default runs/bench-<timestamp>/)')
     ap.add_argument('--json', help='where to write bench.json (default OUT/bench.json)')

@@ -8,6 +8,7 @@ line, and nothing is started.
 """
 from __future__ import annotations
 
+import difflib
 import importlib
 from dataclasses import dataclass
 from pathlib import Path
@@ -139,11 +140,13 @@ def check(scenario: Scenario, nodes: Iterable[NodeSpec],
             if name not in known:
                 line = scenario.lines.get((spec.name, name), 1)
                 raise ScenarioError(f'{scenario.path}:{line}: unknown parameter {name!r} of node '
-                                    f'{spec.name}; see the README parameter table for {spec.name}')
+                                    f'{spec.name}{_did_you_mean(name, known)}; see the README '
+                                    f'parameter table for {spec.name}')
             values[name] = value
         for name, value in overrides.get(spec.name, {}).items():
             if name not in known:
-                raise ScenarioError(f'--param {spec.name}.{name}: unknown parameter; '
+                raise ScenarioError(f'--param {spec.name}.{name}: unknown parameter'
+                                    f'{_did_you_mean(name, known)}; '
                                     f'{spec.name} has: {", ".join(sorted(known))}')
             values[name] = value
         try:
@@ -159,6 +162,12 @@ def check(scenario: Scenario, nodes: Iterable[NodeSpec],
                     raise ScenarioError(f'{scenario.path}:{line}: /** parameter {name!r} is not a '
                                         f'parameter of any node')
     return result
+
+
+def _did_you_mean(name: str, known: Iterable[str]) -> str:
+    """' (did you mean 'x'?)' for the closest known names, or ''."""
+    close = difflib.get_close_matches(name, sorted(known), n=2, cutoff=0.75)
+    return f' (did you mean {" or ".join(repr(c) for c in close)}?)' if close else ''
 
 
 def _locate(scenario: Scenario, section: str, message: str,
