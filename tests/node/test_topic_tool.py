@@ -200,3 +200,19 @@ def test_hz_sim_time_counts_per_second_of_the_stamps(publishers):
             proc.kill()
     res = tool('hz', CHATTER, '--sim-time')
     assert res.returncode == 1 and 'has no header stamp; --sim-time needs one' in res.stderr
+
+
+def test_echo_volatile_skips_the_history_of_a_latched_topic(publishers):
+    assert 'latched-once' in tool('echo', LATCHED, '--once').stdout  # the history, by default
+    proc = subprocess.Popen([sys.executable, '-m', 'ssm_tools.topic_tool', 'echo', LATCHED,
+                             '--once', '--qos-durability', 'volatile'], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env=dict(os.environ))
+    try:
+        with pytest.raises(subprocess.TimeoutExpired):
+            proc.wait(timeout=4)  # nothing new is published on it
+        proc.send_signal(signal.SIGINT)
+        out, _ = proc.communicate(timeout=30)
+        assert proc.returncode == 0 and 'latched-once' not in out
+    finally:
+        if proc.poll() is None:
+            proc.kill()

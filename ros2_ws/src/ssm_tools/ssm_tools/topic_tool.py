@@ -174,12 +174,14 @@ class Graph:
             raise ToolError(f"topic '{name}' has more than one type: {', '.join(found[name])}")
         return name, found[name][0]
 
-    def qos_for(self, topic: str) -> QoSProfile:
-        """``sensor_data`` with reliability / durability of the publishers (ros2 topic echo)."""
+    def qos_for(self, topic: str, reliability: str | None = None,
+                durability: str | None = None) -> QoSProfile:
+        """``sensor_data`` with reliability / durability of the publishers (ros2 topic echo),
+        or as given (``--qos-reliability``, ``--qos-durability``)."""
         profile = QoSProfile(**{k: getattr(qos_profile_sensor_data, k) for k in
                                 ('history', 'depth', 'reliability', 'durability')})
         pubs = self.node.get_publishers_info_by_topic(topic)
-        if pubs:
+        if pubs and (reliability is None or durability is None):
             reliable = sum(p.qos_profile.reliability == ReliabilityPolicy.RELIABLE for p in pubs)
             latched = sum(p.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in pubs)
             profile.reliability = (ReliabilityPolicy.RELIABLE if reliable == len(pubs)
@@ -190,6 +192,12 @@ class Graph:
                 print('Some, but not all, publishers offer RELIABLE / TRANSIENT_LOCAL; '
                       'subscribing with BEST_EFFORT / VOLATILE to reach all of them',
                       file=sys.stderr, flush=True)
+        if reliability is not None:
+            profile.reliability = ReliabilityPolicy.RELIABLE if reliability == 'reliable' \
+                else ReliabilityPolicy.BEST_EFFORT
+        if durability is not None:
+            profile.durability = DurabilityPolicy.TRANSIENT_LOCAL if durability == 'transient_local' \
+                else DurabilityPolicy.VOLATILE
         return profile
 
     def close(self) -> None:
@@ -236,7 +244,8 @@ def cmd_echo(g: Graph, args: argparse.Namespace) -> None:
         received += 1
         print(message_to_yaml(msg, **options) + '---', flush=True)
 
-    g.node.create_subscription(message_class(type_name), name, on_message, g.qos_for(name))
+    g.node.create_subscription(message_class(type_name), name, on_message,
+                               g.qos_for(name, args.qos_reliability, args.qos_durability))
     g.spin_for(-1, lambda: bool(limit) and received >= limit)
 
 
@@ -335,6 +344,11 @@ def parser() -> argparse.ArgumentParser:
     s.add_argument('-f', '--full-length', action='store_true', help='never truncate')
     s.add_argument('-l', '--truncate-length', type=_nonnegative, default=DEFAULT_TRUNCATE_LENGTH,
                    help=f'cut arrays, bytes and strings after N (default: {DEFAULT_TRUNCATE_LENGTH})')
+    s.add_argument('--qos-durability', choices=('volatile', 'transient_local'),
+                   help='volatile: only messages published from now on, not the history a '
+                   'transient-local publisher keeps (default: as the publishers offer)')
+    s.add_argument('--qos-reliability', choices=('reliable', 'best_effort'),
+                   help='(default: as the publishers offer)')
     s.set_defaults(run=cmd_echo)
     s = sub.add_parser('hz', parents=[common], help='print the average receive rate')
     s.add_argument('topic')
