@@ -1,7 +1,8 @@
 """Issue 7 "Truncation", beyond tests/unit/tools/test_truncation.py: compressed bags cut at
 any offset, bags with bytes overwritten anywhere, and repeated repair. Every case is either
 refused with a named ``BagError`` naming the repair command, or repaired with a report whose
-recovered messages are exactly a prefix of what was written; nothing else is raised.
+recovered messages are exactly a prefix of what was written (an in-order subsequence when a
+damaged stretch was skipped); nothing else is raised.
 """
 from __future__ import annotations
 
@@ -43,6 +44,11 @@ def _damaged(tmp: Path, data: bytes, src: Path, keep_metadata: bool) -> Path:
     return d
 
 
+def _in_order_subsequence(got: list, original: list) -> bool:
+    it = iter(original)
+    return all(any(m == o for o in it) for m in got)
+
+
 def _check_outcome(d: Path, original: dict) -> str:
     try:
         bag.open_bag(d)
@@ -60,9 +66,13 @@ def _check_outcome(d: Path, original: dict) -> str:
     b = bag.open_bag(d)  # a repaired bag opens
     got = messages_in(d) if sum(b.counts().values()) else {}
     for topic, msgs in got.items():
-        assert msgs == original[topic][:len(msgs)], topic  # an exact prefix, per topic
+        if report.skipped_bytes:  # a stretch skipped: what is recovered is exact, in order
+            assert _in_order_subsequence(msgs, original[topic]), topic
+        else:
+            assert msgs == original[topic][:len(msgs)], topic  # an exact prefix, per topic
         assert report.topics[topic].count == len(msgs)
-    assert report.recovered_bytes + report.lost_tail_bytes == report.original_bytes
+    assert report.recovered_bytes + report.skipped_bytes + report.lost_tail_bytes == \
+        report.original_bytes
     assert not repair(d).rewritten  # a second repair finds nothing to do
     return 'repaired'
 

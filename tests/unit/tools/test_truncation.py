@@ -274,3 +274,36 @@ def test_a_bag_missing_only_its_metadata_loses_no_bytes(intact, tmp_path):
     report = repair(d)
     assert report.rewritten and messages_in(d) == original
     assert report.lost_tail_bytes == 0 and 'lost tail 0 bytes' in report.text()  # the index is rebuilt, not lost
+
+
+@pytest.mark.parametrize('cut_summary', [False, True], ids=['indexed', 'killed-recorder'])
+def test_a_damaged_stretch_mid_file_costs_only_its_chunks(intact, tmp_path, cut_summary):
+    # new-user walk-through: 4 KiB overwritten at 20 MB of a 54 MB bag lost all 35 MB after it
+    src, original = intact
+    d = tmp_path / 'bag'
+    shutil.copytree(src, d)
+    mcap_path = d / 'bag_0.mcap'
+    data = bytearray(mcap_path.read_bytes())
+    at = len(data) // 3
+    data[at:at + 4096] = random.Random(5).randbytes(4096)
+    if cut_summary:  # and no index: a recorder killed after the damage was written
+        data = data[:len(data) * 3 // 4]
+        (d / 'metadata.yaml').unlink()
+    mcap_path.write_bytes(bytes(data))
+    report = repair(d)
+    assert report.rewritten and report.skipped_ranges and report.skipped_bytes < 16384 + 2 * 4096
+    assert report.skipped_ranges[0][0] <= at
+    assert report.recovered_bytes + report.skipped_bytes + report.lost_tail_bytes == len(data)
+    got = messages_in(d)
+    for topic, msgs in got.items():
+        it = iter(original[topic])
+        assert all(any(m == o for o in it) for m in msgs), topic  # exact, in order
+    assert report.topics['/clock'].gaps == 1  # a hole, then what followed the damage
+    if not cut_summary:  # everything after the damaged chunk is back
+        lost = sum(len(original[t]) for t in original) - sum(len(m) for m in got.values())
+        assert 0 < lost < 150  # one or two 16 KiB chunks' worth, out of 2605 messages
+        assert got['/clock'][-1] == original['/clock'][-1]
+    assert 'skipped' in report.text() and 'holes' in report.text()
+    out = subprocess.run([sys.executable, '-m', 'ssm_tools.bag_cli', 'check', str(d)],
+                         capture_output=True, text=True, timeout=60)
+    assert out.returncode == 1 and 'in 1 gaps' in out.stdout  # the hole is not hidden

@@ -1,11 +1,12 @@
 """Repair a damaged bag: recover what is readable of its MCAP file and rewrite it.
 
 A recorder killed with SIGKILL (or a full disk) leaves an MCAP file without summary and
-footer, cut anywhere, and no metadata.yaml. ``repair`` reads records sequentially with the
-mcap ``StreamReader`` until the first one that is incomplete or fails its CRC, writes the
-recovered messages to a new, indexed MCAP file plus metadata.yaml (the damaged file is kept
-beside it as ``*.mcap.damaged``), and reports per topic what was recovered (count, last
-stamp) and what was lost: the bytes of the unreadable tail, and the messages the topic's
+footer, cut anywhere, and no metadata.yaml. ``repair`` reads the records in order
+(``ssm_tools.repair_scan``: a damaged stretch in the middle is skipped up to the next whole,
+CRC-checked chunk; the reading ends where nothing whole follows), writes the recovered
+messages to a new, indexed MCAP file plus metadata.yaml (the damaged file is kept beside it
+as ``*.mcap.damaged``), and reports per topic what was recovered (count, last stamp, holes)
+and what was lost: the skipped and the unreadable tail bytes, and the messages the topic's
 stamp grid says are missing up to the last recovered /clock.
 """
 from __future__ import annotations
@@ -16,16 +17,14 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import yaml
-from mcap.records import Channel, Chunk, DataEnd, Footer, Message, Schema
-from mcap.stream_reader import StreamReader, breakup_chunk
 
 from ssm_tools.bag import check_mcap, find_mcap
 from ssm_tools.bag_writer import BagWriter
 from ssm_tools.errors import BagError, RepairError
 from ssm_tools.gaps import GapCounter
+from ssm_tools.repair_scan import scan
 from ssm_tools.topics import expected_count, spec_for
 
-_READ_ERRORS = (Exception,)  # any decoding failure marks the start of the damaged tail
 
 
 @dataclass
@@ -49,12 +48,15 @@ class RepairReport:
     problem: str
     rewritten: bool
     original_bytes: int
-    recovered_bytes: int        # readable prefix of the damaged file [B]
+    recovered_bytes: int        # read bytes of the damaged file [B]
     lost_tail_bytes: int        # unreadable tail [B]
     damaged_copy: str | None
     last_clock_ns: int | None
     messages: int
     topics: dict[str, TopicRecovery] = field(default_factory=dict)
+    skipped_bytes: int = 0      # damaged stretches in the middle, skipped [B]
+    skipped_ranges: list[tuple[int, int]] = field(default_factory=list)  # [start, end) [B]
+    # recovered_bytes + skipped_bytes + lost_tail_bytes == original_bytes
 
     def to_dict(self) -> dict:
         """JSON-ready form."""
@@ -68,11 +70,16 @@ class RepairReport:
                  f'  recovered {self.messages} messages from {self.recovered_bytes} of '
                  f'{self.original_bytes} bytes; lost tail {self.lost_tail_bytes} bytes; '
                  f'damaged file kept as {self.damaged_copy}']
+        if self.skipped_ranges:
+            where = ', '.join(f'{a}-{b}' for a, b in self.skipped_ranges)
+            lines.append(f'  skipped {self.skipped_bytes} damaged bytes in the middle (offsets '
+                         f'{where}); the messages after them are recovered, with holes')
         width = max((len(n) for n in self.topics), default=10)
         for name, r in self.topics.items():
             last = '-' if r.last_ns is None else f'{r.last_ns / 1e9:.3f} s'
             lost = '' if r.missing is None else f', missing {r.missing} of {r.expected}'
-            lines.append(f'  {name:<{width}} {r.count:>8} recovered, last {last}{lost}')
+            holes = f' ({r.gaps} holes)' if r.gaps else ''
+            lines.append(f'  {name:<{width}} {r.count:>8} recovered, last {last}{lost}{holes}')
         return '\n'.join(lines)
 
 
@@ -104,46 +111,6 @@ def _salvage_custom_data(bag_dir: Path) -> dict[str, str]:
     return {str(k): str(v) for k, v in custom.items() if isinstance(v, (str, int, float, bool))}
 
 
-def _scan(mcap_path: Path) -> tuple[dict[int, Schema], dict[int, Channel], list[Message], int]:
-    """Schemas, channels and messages of the readable prefix, and that prefix's length [B]
-    (the whole file when the data section ends intact: the index after it is not data)."""
-    size = mcap_path.stat().st_size
-    schemas: dict[int, Schema] = {}
-    channels: dict[int, Channel] = {}
-    messages: list[Message] = []
-    good = 0
-    with mcap_path.open('rb') as f:
-        reader = StreamReader(f, emit_chunks=True, validate_crcs=False, record_size_limit=size)
-        records = reader.records
-        try:
-            first = next(records)
-        except _READ_ERRORS as exc:
-            raise RepairError(f'{mcap_path} has no readable MCAP header ({exc}); nothing '
-                              'can be recovered') from exc
-        good = reader._stream.count
-        del first
-        while True:
-            try:
-                rec = next(records)
-                inner = breakup_chunk(rec, validate_crc=True) if isinstance(rec, Chunk) else [rec]
-            except StopIteration:
-                break
-            except _READ_ERRORS:
-                break
-            for r in inner:
-                if isinstance(r, Schema):
-                    schemas[r.id] = r
-                elif isinstance(r, Channel):
-                    channels[r.id] = r
-                elif isinstance(r, Message):
-                    messages.append(r)
-            good = reader._stream.count
-            if isinstance(rec, (DataEnd, Footer)):
-                good = size  # every message is read; what follows is the index, rebuilt
-                break
-    return schemas, channels, messages, good
-
-
 def repair(bag_dir: Path | str, *, force: bool = False) -> RepairReport:
     """Recover the readable part of a damaged bag in place (see module docstring).
 
@@ -161,7 +128,8 @@ def repair(bag_dir: Path | str, *, force: bool = False) -> RepairReport:
     if problem is None and not force:
         return RepairReport(str(bag_dir), 'bag is intact', False, size, size, 0, None, None, 0)
     custom = _salvage_custom_data(bag_dir)
-    schemas, channels, messages, good = _scan(mcap_path)
+    found = scan(mcap_path)
+    schemas, channels, messages, good = found.schemas, found.channels, found.messages, found.end
     tmp = bag_dir.parent / f'.{bag_dir.name}.repair'
     if tmp.exists():
         shutil.rmtree(tmp)
@@ -201,8 +169,9 @@ def repair(bag_dir: Path | str, *, force: bool = False) -> RepairReport:
         topics[rec.spec.name] = TopicRecovery(
             rec.spec.msgtype, rec.count, g.first_ns, g.last_ns, exp,
             None if exp is None else max(0, exp - rec.count), g.gaps)
-    report = RepairReport(str(bag_dir), problem or 'forced rewrite', True, size, good,
-                          size - good, str(damaged), last_clock, sum(r.count for r in recs.values()),
-                          topics)
+    report = RepairReport(str(bag_dir), problem or 'forced rewrite', True, size,
+                          good - found.skipped_bytes, size - good, str(damaged), last_clock,
+                          sum(r.count for r in recs.values()), topics, found.skipped_bytes,
+                          found.skipped)
     (bag_dir / 'repair_report.json').write_text(json.dumps(report.to_dict(), indent=1))
     return report
