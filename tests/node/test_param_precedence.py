@@ -46,10 +46,16 @@ def _node_sees(spec, files) -> object:
       ('controller', 'kp'): 0.9, ('camera', 'seed'): 5, ('mocap', 'seed'): 5}),
 ])
 def test_every_node_sees_the_launchers_plan(tmp_path, argv, expect):
+    _check_plan(tmp_path, argv, expect)
+
+
+def _check_plan(tmp_path, argv, expect):
+    tmp_path.mkdir(parents=True, exist_ok=True)
     plan = launcher.build_plan(launcher.parse_args(argv))
     extra = launcher.write_overrides(tmp_path, plan)
+    scenario = launcher.write_scenario_params(tmp_path, plan)
     for spec in plan['nodes']:
-        files = graph_desc.param_files(spec) + [plan['scenario'].path, extra]
+        files = graph_desc.param_files(spec) + [scenario, extra]
         seen = flatten(_node_sees(spec, files))
         wanted = flatten(plan['resolved'][spec.name])
         if spec.name == 'recorder':
@@ -58,3 +64,17 @@ def test_every_node_sees_the_launchers_plan(tmp_path, argv, expect):
         for (node, name), value in expect.items():
             if node == spec.name:
                 assert seen[name] == value, (node, name)
+
+
+def test_a_wildcard_section_loses_to_node_sections_and_to_the_command_line(tmp_path):
+    # review: rcl applies a /** section after the node sections of earlier files, so passed
+    # as it is, /** beat the scenario's own camera section and the launcher's overrides
+    sc = tmp_path / 'wild.yaml'
+    sc.write_text('/**:\n  ros__parameters:\n    seed: 3\n    course: {radius: 0.6}\n'
+                  'camera:\n  ros__parameters:\n    course: {radius: 0.7}\n'
+                  'vehicle_sim:\n  ros__parameters:\n    sim: {laps: 1}\n')
+    _check_plan(tmp_path / 'a', ['--scenario', str(sc), '--seed', '5'],
+                {('camera', 'seed'): 5, ('mocap', 'seed'): 5, ('camera', 'course.radius'): 0.7,
+                 ('vehicle_sim', 'course.radius'): 0.6})
+    _check_plan(tmp_path / 'b', ['--scenario', str(sc), '--param', 'camera.seed=9'],
+                {('camera', 'seed'): 9, ('mocap', 'seed'): 3})

@@ -77,12 +77,11 @@ def test_launch_file_starts_the_launchers_graph(monkeypatch, record, tmp_path):
     plan = launcher.build_plan(args)
     assert [(n['package'], n['executable'], n['name']) for n in nodes] == \
         [(s.package, s.executable, s.name) for s in plan['nodes']]
-    scenario = str(plan['scenario'].path)
     wiring_files = set()
     for kw, spec in zip(nodes, plan['nodes']):
         files = kw['parameters']
         assert files[:-1 if spec.name in (graph.PLANT, 'recorder') else None] == \
-            [str(p) for p in graph.param_files(spec)] + [scenario]
+            [str(p) for p in graph.param_files(spec)] + [str(tmp_path / 'scenario_params.yaml')]
         if spec.name in (graph.PLANT, 'recorder'):
             wiring_files.add(files[-1])  # the wiring comes last, so that it wins
     doc = yaml.safe_load(Path(wiring_files.pop()).read_text())

@@ -66,3 +66,19 @@ def test_a_misspelt_name_gets_a_suggestion(tmp_path):
     assert f"{sc}:4: unknown parameter 'sim.duratoin' of node vehicle_sim (did you mean 'sim.duration'?)" in msg
     msg = _refusal(['--param', 'controller.kpp=1.0'])
     assert msg.startswith("--param controller.kpp: unknown parameter (did you mean 'kp'?)"), msg
+
+
+@pytest.mark.parametrize('tail,expect', [('', {'mode': 'lockstep', 'steps': 5}),
+                                         ('\x1b[0m', {'mode': 'lockstep', 'steps': 5}),
+                                         (' [custom suffix]', {'mode': 'lockstep', 'steps': 5}),
+                                         ('CUT', None)])
+def test_plant_stats_survive_colour_codes_and_a_cut_line(tmp_path, tail, expect):
+    from ssm_tools.bench_graph import plant_stats
+    line = '[INFO] [1.0] [vehicle_sim]: run stats: {"mode": "lockstep", "steps": 5}'
+    if tail == 'CUT':
+        line = line[:-5]
+        tail = ''
+    log = tmp_path / 'vehicle_sim.log'
+    log.write_text('first line\n' + line + tail + '\n')
+    assert plant_stats(log) == expect
+    assert plant_stats(tmp_path / 'missing.log') is None

@@ -62,7 +62,11 @@ def plant_stats(log: Path) -> dict | None:
     for line in reversed(text.splitlines()):
         i = line.find(STATS_PREFIX)
         if i >= 0:
-            return json.loads(line[i + len(STATS_PREFIX):])
+            try:  # raw_decode: a colour reset or a format suffix may follow the object
+                stats, _ = json.JSONDecoder().raw_decode(line, i + len(STATS_PREFIX))
+            except ValueError:
+                return None  # cut short (a full disk): no figures rather than no run.json
+            return stats if isinstance(stats, dict) else None
     return None
 
 

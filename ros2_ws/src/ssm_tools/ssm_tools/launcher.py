@@ -130,6 +130,14 @@ def write_overrides(out: Path, plan: dict[str, Any]) -> Path:
     return graph_desc.write_params_file(out / 'launch_overrides.yaml', values)
 
 
+def write_scenario_params(out: Path, plan: dict[str, Any]) -> Path:
+    """The scenario as the nodes get it: one section per node, ``/**`` folded in (see
+    ``graph.scenario_per_node``), kept in OUT beside the overrides."""
+    names = [n.name for n in plan['nodes']]
+    per_node = graph_desc.scenario_per_node(plan['scenario'].path, names)
+    return graph_desc.write_params_file(out / 'scenario_params.yaml', per_node)
+
+
 #: wall seconds between progress lines when stderr is not a terminal (a log file)
 PROGRESS_LOG_PERIOD_S = 5.0
 
@@ -186,13 +194,13 @@ class Progress:
                 print(file=sys.stderr)
 
 
-def composed_process(plan: dict[str, Any], extra: Path, out: Path) -> NodeProcess:
+def composed_process(plan: dict[str, Any], scenario: Path, extra: Path, out: Path) -> NodeProcess:
     """``--compose``: one process (``ssm_tools.compose``) with every node; it ends like the plant."""
     nodes = plan['nodes']
     files: list[Path] = []
     for spec in nodes:
         files += graph_desc.param_files(spec)
-    files += [plan['scenario'].path, extra]
+    files += [scenario, extra]
     argv = [sys.executable, '-m', 'ssm_tools.compose', '--nodes', ','.join(n.name for n in nodes),
             '--ros-args']
     for f in files:
@@ -205,11 +213,12 @@ def run(args: argparse.Namespace) -> int:
     plan = build_plan(args)
     out = prepare_out(args)
     extra = write_overrides(out, plan)
+    scenario = write_scenario_params(out, plan)
     procs = []
     if getattr(args, 'compose', False):
-        procs.append(composed_process(plan, extra, out))
+        procs.append(composed_process(plan, scenario, extra, out))
     for spec in [] if procs else plan['nodes']:
-        files = graph_desc.param_files(spec) + [plan['scenario'].path, extra]
+        files = graph_desc.param_files(spec) + [scenario, extra]
         procs.append(NodeProcess(spec, node_argv(spec, files), out / 'logs' / f'{spec.name}.log'))
     g = Graph(procs)
     stop_signal: list[int] = []

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from mcap.data_stream import ReadDataStream
+from mcap.opcode import Opcode
 from mcap.records import Channel, Chunk, DataEnd, Footer, Message, Schema
 from mcap.stream_reader import StreamReader, breakup_chunk
 
@@ -27,6 +28,8 @@ _CHUNK_OPCODE = 0x06
 #: compression string's length prefix, and the records' length
 _CHUNK_FIXED = 8 + 8 + 8 + 4 + 4 + 8
 _COMPRESSIONS = (b'', b'zstd', b'lz4')
+#: the record opcodes of MCAP v0 (header 0x01 ... data end 0x0f)
+_OPCODES = frozenset(int(op) for op in Opcode)
 
 
 @dataclass
@@ -125,6 +128,10 @@ def scan(mcap_path: Path) -> Scan:
         try:
             while True:
                 try:
+                    if data is not None and good < size and data[good] not in _OPCODES:
+                        # the reader would skip an unknown opcode in silence (as the spec
+                        # says): here it is damage, e.g. zeros over a chunk's header
+                        raise ValueError(f'opcode {data[good]:#04x} at {good}')
                     rec = next(records)
                     inner = breakup_chunk(rec, validate_crc=True) if isinstance(rec, Chunk) \
                         else [rec]

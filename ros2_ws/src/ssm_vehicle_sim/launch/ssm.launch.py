@@ -1,16 +1,15 @@
 """ros2 launch ssm_vehicle_sim ssm.launch.py scenario:=high_speed record:=true
 
 Starts the same graph as ./scripts/run, from the same description (config/graph.yaml via
-ssm_vehicle_sim.graph): every node with its default parameter file, then the scenario file,
-plus the plant wiring (nodes to wait for, progress topics to follow).
+ssm_vehicle_sim.graph): every node with its default parameter file, then the scenario (per
+node, /** folded in: OUT/scenario_params.yaml), plus the plant wiring (nodes to wait for,
+progress topics to follow: OUT/launch_wiring.yaml).
 
 Arguments:
     scenario  name of a file in ssm_vehicle_sim/config/scenarios (without .yaml) or a path
     record    true: also start the recorder (bag in ``out``/bag)
-    out       output folder for the recorder (default runs/launch)
+    out       output folder for those two files and the recorder's bag (default runs/launch)
 """
-import os
-import tempfile
 from pathlib import Path
 
 from launch import LaunchDescription
@@ -33,15 +32,18 @@ def _nodes(context):
     out = LaunchConfiguration('out').perform(context)
     nodes = graph.select(graph.load_graph(), ['record'] if record else [])
     wiring = graph.plant_wiring(nodes)
-    # the wiring as a nested parameter file, given last so that it wins over the defaults and
-    # the scenario (see graph.nested: a dotted key would lose to their nested values)
-    fd, name = tempfile.mkstemp(prefix='ssm_launch_', suffix='.yaml')
-    os.close(fd)
-    wiring_file = graph.write_params_file(Path(name), {
-        graph.PLANT: wiring, 'recorder': {'output_dir': str(Path(out) / 'bag')}})
+    # the scenario per node (/** folded in) and then the wiring, as nested parameter files in
+    # OUT, so that each file wins over the ones before it (see graph.scenario_per_node and
+    # graph.nested for the rcl rules that make this necessary)
+    folder = Path(out)
+    folder.mkdir(parents=True, exist_ok=True)
+    scenario_file = graph.write_params_file(
+        folder / 'scenario_params.yaml', graph.scenario_per_node(Path(scenario), [n.name for n in nodes]))
+    wiring_file = graph.write_params_file(folder / 'launch_wiring.yaml', {
+        graph.PLANT: wiring, 'recorder': {'output_dir': str(folder / 'bag')}})
     actions = []
     for spec in nodes:
-        params = [str(p) for p in graph.param_files(spec)] + [scenario]
+        params = [str(p) for p in graph.param_files(spec)] + [str(scenario_file)]
         if spec.name in (graph.PLANT, 'recorder'):
             params.append(str(wiring_file))
         actions.append(Node(package=spec.package, executable=spec.executable, name=spec.name,

@@ -113,3 +113,46 @@ def write_params_file(path: Path, values: dict[str, dict[str, object]]) -> Path:
     doc = {node: {'ros__parameters': nested(flat)} for node, flat in values.items() if flat}
     path.write_text(yaml.safe_dump(doc, sort_keys=True))
     return path
+
+
+def flat_params(doc: dict[str, object], prefix: str = '') -> dict[str, object]:
+    """``{'sim': {'laps': 1}}`` (or ``{'sim.laps': 1}``) -> ``{'sim.laps': 1}``."""
+    out: dict[str, object] = {}
+    for key, value in doc.items():
+        name = f'{prefix}{key}'
+        if isinstance(value, dict):
+            out.update(flat_params(value, name + '.'))
+        else:
+            out[name] = value
+    return out
+
+
+def scenario_per_node(scenario: Path, nodes: Iterable[str]) -> dict[str, dict[str, object]]:
+    """The scenario's parameters for each node, as ``{node: {dotted name: value}}``: its
+    ``/**`` section with the node's own section over it.
+
+    Written out per node (``write_params_file``) this gives the precedence a reader of the
+    scenario expects. Passed as it is, rcl would apply a ``/**`` section after the node
+    sections of files before it (it merges the files by section, in order of first
+    appearance), so ``/**`` would beat both the node's own section and the launcher's
+    overrides given after the scenario.
+
+    Raises:
+        GraphError: the file is not a mapping of sections to ``ros__parameters``.
+    """
+    try:
+        doc = yaml.safe_load(scenario.read_text()) or {}
+    except (OSError, yaml.YAMLError) as exc:
+        raise GraphError(f'{scenario}: cannot read the scenario ({exc})') from exc
+    if not isinstance(doc, dict):
+        raise GraphError(f'{scenario}: a scenario is a mapping of node names to ros__parameters')
+
+    def section(name: str) -> dict[str, object]:
+        body = doc.get(name) or {}
+        params = body.get('ros__parameters') if isinstance(body, dict) else None
+        if params is None and body:
+            raise GraphError(f'{scenario}: section {name!r} has no ros__parameters')
+        return flat_params(params or {})
+
+    wildcard = section('/**')
+    return {node: {**wildcard, **section(node)} for node in nodes}
