@@ -307,3 +307,35 @@ def test_a_damaged_stretch_mid_file_costs_only_its_chunks(intact, tmp_path, cut_
     out = subprocess.run([sys.executable, '-m', 'ssm_tools.bag_cli', 'check', str(d)],
                          capture_output=True, text=True, timeout=60)
     assert out.returncode == 1 and 'in 1 gaps' in out.stdout  # the hole is not hidden
+
+
+def test_lost_first_messages_are_reported_by_check_and_repair(intact, tmp_path):
+    # review: the expected count started at the first recovered stamp, so a repaired bag
+    # whose first chunk was lost looked complete
+    src, original = intact
+    d = tmp_path / 'bag'
+    shutil.copytree(src, d)
+    mcap_path = d / 'bag_0.mcap'
+    data = bytearray(mcap_path.read_bytes())
+    data[63:63 + 4096] = bytes(4096)  # zeros over the first chunk's header
+    mcap_path.write_bytes(bytes(data))
+    report = repair(d)
+    assert report.rewritten and report.skipped_ranges[0][0] == 63
+    assert report.topics['/clock'].missing > 0 and report.topics['/clock'].first_ns > 0
+    out = subprocess.run([sys.executable, '-m', 'ssm_tools.bag_cli', 'check', str(d)],
+                         capture_output=True, text=True, timeout=60)
+    assert out.returncode == 1 and re.search(r'BAD /clock: \d+ messages, expected 600, \d+ missing at the start', out.stdout), out.stdout
+
+
+def test_messages_whose_channel_definitions_were_lost_are_counted(intact, tmp_path):
+    src, _ = intact
+    d = tmp_path / 'bag'
+    shutil.copytree(src, d)
+    (d / 'metadata.yaml').unlink()
+    mcap_path = d / 'bag_0.mcap'
+    data = bytearray(mcap_path.read_bytes())
+    data[63:63 + 4096] = bytes(4096)  # the first chunk, which defines the channels
+    mcap_path.write_bytes(bytes(data[:len(data) // 2]))  # and no index: a killed recorder
+    report = repair(d)
+    assert report.unattributed > 0 and report.messages == 0
+    assert f'dropped {report.unattributed} readable messages whose channel' in report.text()

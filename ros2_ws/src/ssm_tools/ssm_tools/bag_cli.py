@@ -16,7 +16,7 @@ from ssm_tools.errors import BagError
 from ssm_tools.gaps import check_stamps
 from ssm_tools.recorder import REPORT_NAME
 from ssm_tools.repair import repair
-from ssm_tools.topics import TOPICS, expected_count, spec_for
+from ssm_tools.topics import MOCAP_RATE_HZ, NS_PER_S, TOPICS, expected_count, spec_for
 
 
 def cmd_info(args: argparse.Namespace) -> int:
@@ -54,22 +54,30 @@ def cmd_check(args: argparse.Namespace) -> int:
     for topic, t in sorted(times.items()):
         spec = TOPICS.get(topic) or spec_for(topic, b.topics()[topic])
         g = check_stamps(spec, t)
-        exp = None if end is None or g.first_ns is None else expected_count(spec, g.first_ns, end)
-        tail = 0 if exp is None else max(0, exp - g.count - g.missing)  # short after the last
-        bad = not g.ok or (exp is not None and g.count > exp) or tail > END_SLACK_STEPS
+        # sim time starts at 0 in every ssm-sim run: the grid is counted from there, so a
+        # topic whose first messages are lost (a repaired first chunk) shows it
+        exp = None if end is None or g.first_ns is None else expected_count(spec, 0, end)
+        head = 0 if exp is None or not g.first_ns else expected_count(spec, 0, g.first_ns) - 1
+        tail = 0 if exp is None else max(0, exp - g.count - g.missing - head)  # after the last
+        period = NS_PER_S // MOCAP_RATE_HZ if spec.grid == 'mocap' else spec.period_ns
+        slack = 0 if exp is None else -(-END_SLACK_NS // period)  # in messages, >= 1
+        bad = not g.ok or (exp is not None and g.count > exp) or head > 0 or tail > slack
         clean &= not bad
         extra = f', expected {exp}' if exp is not None else ''
+        if head:
+            extra += f', {head} missing at the start'
         if tail:
             extra += (f', {tail} short at the end (the run stopped mid-pipeline)'
-                      if tail <= END_SLACK_STEPS else f', {tail} missing at the end')
+                      if tail <= slack else f', {tail} missing at the end')
         print(f'{"BAD " if bad else "ok  "}{topic}: {g.count} messages{extra}, missing '
               f'{g.missing} in {g.gaps} gaps, {g.out_of_order} out of order, {g.off_grid} off grid')
     return 0 if clean else 1
 
 
-#: steps a topic may end short of /clock without being counted as lost: a run stopped by a
-#: signal (or a repaired one) ends mid-pipeline (state, frame, command of the last steps)
-END_SLACK_STEPS = 3
+#: sim time a topic may end short of /clock without being counted as lost [ns]: a run
+#: stopped by a signal (or a repaired one) ends mid-pipeline (state, frame, command of the
+#: last 3 steps); at least one message of slower topics
+END_SLACK_NS = 3_000_000
 
 
 def cmd_repair(args: argparse.Namespace) -> int:

@@ -56,6 +56,7 @@ class RepairReport:
     topics: dict[str, TopicRecovery] = field(default_factory=dict)
     skipped_bytes: int = 0      # damaged stretches in the middle, skipped [B]
     skipped_ranges: list[tuple[int, int]] = field(default_factory=list)  # [start, end) [B]
+    unattributed: int = 0       # read, but their channel was defined in a damaged stretch
     # recovered_bytes + skipped_bytes + lost_tail_bytes == original_bytes
 
     def to_dict(self) -> dict:
@@ -74,6 +75,9 @@ class RepairReport:
             where = ', '.join(f'{a}-{b}' for a, b in self.skipped_ranges)
             lines.append(f'  skipped {self.skipped_bytes} damaged bytes in the middle (offsets '
                          f'{where}); the messages after them are recovered, with holes')
+        if self.unattributed:
+            lines.append(f'  dropped {self.unattributed} readable messages whose channel was '
+                         f'defined in a damaged stretch (and the file has no readable index)')
         width = max((len(n) for n in self.topics), default=10)
         for name, r in self.topics.items():
             last = '-' if r.last_ns is None else f'{r.last_ns / 1e9:.3f} s'
@@ -144,8 +148,10 @@ def repair(bag_dir: Path | str, *, force: bool = False) -> RepairReport:
         recs[cid] = writer.add_topic(spec)
         gap[cid] = GapCounter(spec)
     last_clock = None
+    unattributed = 0
     for m in messages:
         if m.channel_id not in recs:
+            unattributed += 1  # its channel (or schema) was defined in a damaged stretch
             continue
         writer.write(recs[m.channel_id], m.log_time, m.data)
         gap[m.channel_id].feed(m.log_time)
@@ -164,14 +170,13 @@ def repair(bag_dir: Path | str, *, force: bool = False) -> RepairReport:
         g = gap[cid]
         exp = None
         if last_clock is not None and rec.spec.grid != 'none':
-            exp = expected_count(rec.spec, g.first_ns if g.first_ns is not None else 0,
-                                 last_clock)
+            exp = expected_count(rec.spec, 0, last_clock)  # sim time starts at 0
         topics[rec.spec.name] = TopicRecovery(
             rec.spec.msgtype, rec.count, g.first_ns, g.last_ns, exp,
             None if exp is None else max(0, exp - rec.count), g.gaps)
     report = RepairReport(str(bag_dir), problem or 'forced rewrite', True, size,
                           good - found.skipped_bytes, size - good, str(damaged), last_clock,
                           sum(r.count for r in recs.values()), topics, found.skipped_bytes,
-                          found.skipped)
+                          found.skipped, unattributed)
     (bag_dir / 'repair_report.json').write_text(json.dumps(report.to_dict(), indent=1))
     return report
