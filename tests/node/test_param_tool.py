@@ -32,6 +32,9 @@ class _Gains:
     mode: str = param('fast', 'a choice', choices=('fast', 'slow'), dynamic=True)
 
 
+ARRAYS = 'param_tool_arrays'  # in namespace /ns: plain rclpy parameters of every array type
+
+
 @pytest.fixture(scope='module')
 def remote():
     """The node, spun in a thread; yields its live parameter dataclass holder."""
@@ -40,14 +43,21 @@ def remote():
     node = rclpy.create_node(NODE, context=context)
     state = {'p': declare_params(node, _Gains)}
     watch_params(node, lambda: state['p'], lambda new: state.update(p=new))
+    arrays = rclpy.create_node(ARRAYS, namespace='/ns', context=context)
+    for name, value in (('d', [1.0, 2.0]), ('s', ['a', 'b']), ('i', [1, 2]), ('text', 'x'),
+                        ('a', 2), ('a.b', 1)):
+        arrays.declare_parameter(name, value)
+    state['arrays'] = arrays
     ex = SingleThreadedExecutor(context=context)
     ex.add_node(node)
+    ex.add_node(arrays)
     thread = threading.Thread(target=ex.spin, daemon=True)
     thread.start()
     try:
         yield state
     finally:
         ex.shutdown(timeout_sec=2.0)
+        arrays.destroy_node()
         node.destroy_node()
         rclpy.shutdown(context=context)
         thread.join(timeout=5.0)
@@ -92,3 +102,33 @@ def test_a_missing_node_is_named_with_the_nodes_seen(remote):
     assert res.returncode == 1 and 'node /no_such_node not found within 1 s' in res.stderr
     assert f'/{NODE}' in res.stderr  # the nodes it did see
     assert tool('get', NODE, 'kp', '--wait', '-1').returncode == 2
+
+
+def test_arrays_empty_values_and_namespaced_dump(remote, tmp_path, ros_context):
+    # review: [] was sent as a byte array, '' as "undeclare", a dict raised a traceback, a
+    # dump of a namespaced node did not apply back to it, and 'a' beside 'a.b' crashed dump
+    arrays = remote['arrays']
+    target = f'/ns/{ARRAYS}'
+    for name, text, want in (('d', '[]', []), ('s', '[]', []), ('i', '[3, 4]', [3, 4]),
+                             ('d', '[1, 2.5]', [1.0, 2.5]), ('text', "''", ''),
+                             ('text', '~', '~')):
+        res = tool('set', target, name, text)
+        assert res.returncode == 0, (name, text, res.stderr)
+        got = arrays.get_parameter(name).value
+        assert (list(got) if not isinstance(got, str) else got) == want, (name, text, got)
+    res = tool('set', target, 'text', '{a: 1}')
+    assert res.returncode == 1 and 'is not a parameter value' in res.stderr and 'Traceback' not in res.stderr
+    dump = tool('dump', target)
+    assert dump.returncode == 0, dump.stderr
+    path = tmp_path / 'dump.yaml'
+    path.write_text(dump.stdout)
+    doc = yaml.safe_load(dump.stdout)
+    assert list(doc) == [target] and doc[target]['ros__parameters']['a.b'] == 1
+    # the dump applies back to a node of that name and namespace
+    node = rclpy.create_node(ARRAYS, namespace='/ns', context=ros_context,
+                             parameter_overrides=[], cli_args=['--ros-args', '--params-file', str(path)])
+    try:
+        node.declare_parameter('i', [0])
+        assert list(node.get_parameter('i').value) == [3, 4]
+    finally:
+        node.destroy_node()

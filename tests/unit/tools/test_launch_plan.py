@@ -54,9 +54,12 @@ def test_progress_to_a_log_file_is_a_plain_line_every_5_s(capsys):
     p.last = {'sim_time': 1.5, 'real_time_factor': 0.8, 'lap': 1, 'speed': 2.0}
     for wall in (0.0, 1.0, 4.9, 5.0, 9.9, 10.2):
         p.poll(wall)
+    p.poll(11.0)
+    p._node = None  # noqa: SLF001 - nothing to destroy
+    p.close()  # the final state is printed too
     err = capsys.readouterr().err
     assert '\r' not in err
-    assert [line.split('wall')[1].strip() for line in err.splitlines()] == ['0.0 s', '5.0 s', '10.2 s']
+    assert [line.split('wall')[1].strip() for line in err.splitlines()] == ['0.0 s', '5.0 s', '10.2 s', '11.0 s']
 
 
 def test_a_misspelt_name_gets_a_suggestion(tmp_path):

@@ -150,6 +150,7 @@ class Progress:
         self.quiet = quiet
         self.tty = sys.stderr.isatty()
         self._next_line_s = 0.0
+        self._line = self._printed = ''  # the newest progress line, the last one printed
         self.last: dict[str, float] = {}
         self._node = None
         self._ctx = None
@@ -184,14 +185,18 @@ class Progress:
         elif wall_elapsed >= self._next_line_s:  # a log file: one plain line every 5 s
             self._next_line_s = wall_elapsed + PROGRESS_LOG_PERIOD_S
             print(line.rstrip(), file=sys.stderr, flush=True)
+            self._printed = line
+        self._line = line
 
     def close(self) -> None:
         if self._node is not None:
             import rclpy
             self._node.destroy_node()
             rclpy.try_shutdown(context=self._ctx)
-            if not self.quiet and self.last and self.tty:
-                print(file=sys.stderr)
+        if not self.quiet and self.last and self.tty:
+            print(file=sys.stderr)
+        elif not self.quiet and self._line and self._line != self._printed:
+            print(self._line.rstrip(), file=sys.stderr, flush=True)  # the final state
 
 
 def composed_process(plan: dict[str, Any], scenario: Path, extra: Path, out: Path) -> NodeProcess:

@@ -30,13 +30,38 @@ class ParamToolError(Exception):
     """What went wrong, as one line for stderr (exit code 1)."""
 
 
-def coerce(value: Any, type_id: int) -> Any:
-    """A YAML value fitted to the parameter's declared type (``1`` for a double is 1.0)."""
+#: ParameterType ids of the typed arrays, for an empty list ([] has no element type)
+_ARRAY_TYPES = {6: 'BOOL_ARRAY', 7: 'INTEGER_ARRAY', 8: 'DOUBLE_ARRAY', 9: 'STRING_ARRAY',
+                5: 'BYTE_ARRAY'}
+
+
+def to_parameter(name: str, text: str, type_id: int) -> Any:
+    """The rclpy ``Parameter`` for ``name`` from the command line's ``text`` (YAML syntax),
+    fitted to the parameter's declared type: ``1`` for a double is 1.0, ``[]`` is an empty
+    array of the declared element type, an empty text is the empty string (as ros2cli).
+
+    Raises:
+        ParamToolError: not valid YAML, or not a value a ROS parameter can hold.
+    """
+    from rclpy.parameter import Parameter
+    try:
+        value = yaml.safe_load(text) if text.strip() else ''
+    except yaml.YAMLError as exc:
+        raise ParamToolError(f'value {text!r} is not valid YAML ({exc})') from exc
+    if value is None:
+        value = text  # '~' or 'null': the string, never "undeclare" (NOT_SET)
     if type_id == 3 and isinstance(value, int) and not isinstance(value, bool):
-        return float(value)
+        value = float(value)
     if type_id == 8 and isinstance(value, list):
-        return [float(v) if isinstance(v, int) and not isinstance(v, bool) else v for v in value]
-    return value
+        value = [float(v) if isinstance(v, int) and not isinstance(v, bool) else v for v in value]
+    if isinstance(value, list) and not value:
+        kind = getattr(Parameter.Type, _ARRAY_TYPES.get(type_id, 'STRING_ARRAY'))
+        return Parameter(name, kind, [])
+    try:
+        return Parameter(name, value=value)
+    except TypeError as exc:
+        raise ParamToolError(f'value {text!r} is not a parameter value (a bool, integer, double, '
+                             f'string, or a list of one of those): {exc}') from exc
 
 
 class Client:
@@ -94,11 +119,9 @@ class Client:
         self.values([name])  # raises if there is no such parameter
         return self.call(self.client.describe_parameters([name]), 'describe_parameters').descriptors[0]
 
-    def set(self, name: str, value: Any) -> str | None:
-        """Set one parameter; None when accepted, else the node's reason."""
-        from rclpy.parameter import Parameter
-        desc = self.describe(name)
-        param = Parameter(name, value=coerce(value, desc.type))
+    def set(self, name: str, text: str) -> str | None:
+        """Set one parameter from its command-line text; None when accepted, else the reason."""
+        param = to_parameter(name, text, self.describe(name).type)
         result = self.call(self.client.set_parameters([param]), 'set_parameters').results[0]
         return None if result.successful else (result.reason or 'refused (no reason given)')
 
@@ -142,14 +165,12 @@ def run(args: argparse.Namespace) -> int:
             print(_describe_text(args.name, client.describe(args.name)))
         elif args.verb == 'dump':
             values = client.values(client.names())
-            node = client.target.rsplit('/', 1)[1]
-            print(yaml.safe_dump({node: {'ros__parameters': nested(values)}}, sort_keys=True), end='')
+            # the full name, as ros2 param dump writes it: the file then applies to this node
+            # in its namespace, and only to it
+            key = client.target if client.target.count('/') > 1 else client.target[1:]
+            print(yaml.safe_dump({key: {'ros__parameters': nested(values)}}, sort_keys=True), end='')
         else:  # set
-            try:
-                value = yaml.safe_load(args.value)
-            except yaml.YAMLError as exc:
-                raise ParamToolError(f'value {args.value!r} is not valid YAML ({exc})') from exc
-            refused = client.set(args.name, value)
+            refused = client.set(args.name, args.value)
             if refused is not None:
                 raise ParamToolError(f'{client.target} refused {args.name} = {args.value}: {refused}')
             print(f'Set parameter successful: {args.name}: {_inline(client.values([args.name])[args.name])}')

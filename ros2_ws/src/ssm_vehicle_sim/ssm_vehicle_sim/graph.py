@@ -96,12 +96,18 @@ def nested(flat: dict[str, object]) -> dict[str, object]:
     and the scenarios are nested, so a file whose values must win over them is too.
     """
     doc: dict[str, object] = {}
+    names = set(flat)
     for key, value in flat.items():
-        *parents, leaf = key.split('.')
+        value = list(value) if isinstance(value, tuple) else value
+        parts = key.split('.')
+        if any('.'.join(parts[:i]) in names for i in range(1, len(parts))):
+            doc[key] = value  # 'a.b' beside 'a' (ROS allows both): only a dotted key can say it
+            continue
+        *parents, leaf = parts
         node = doc
         for part in parents:
             node = node.setdefault(part, {})  # type: ignore[assignment]
-        node[leaf] = list(value) if isinstance(value, tuple) else value  # type: ignore[index]
+        node[leaf] = value  # type: ignore[index]
     return doc
 
 
