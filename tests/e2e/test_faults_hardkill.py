@@ -106,7 +106,8 @@ def test_repair_recovers_all_but_the_last_second_and_reports_the_loss(killed_run
     assert res.returncode == 0, res.stderr
     report = json.loads(res.stdout)
     assert report['rewritten'] and report['damaged_copy']
-    assert report['recovered_bytes'] + report['lost_tail_bytes'] == report['original_bytes']
+    assert report['recovered_bytes'] + report['skipped_bytes'] + report['lost_tail_bytes'] == \
+        report['original_bytes']
     b = open_bag(bag)
     counts = b.counts()
     for topic, r in report['topics'].items():
@@ -117,13 +118,22 @@ def test_repair_recovers_all_but_the_last_second_and_reports_the_loss(killed_run
     # the plant's log says where the run was when the launcher stopped it
     plant_log = (out / 'logs' / 'vehicle_sim.log').read_text()
     m = re.search(r'stopped at t = ([0-9.]+) s', plant_log)
-    assert m, plant_log[-2000:]
-    plant_end = float(m.group(1))
-    last_recovered = report['last_clock_ns'] / 1e9
-    lost_s = plant_end - last_recovered
-    print(f'recovered up to {last_recovered:.3f} s of {plant_end:.3f} s: lost {lost_s:.3f} s of sim '
-          f'time, {report["lost_tail_bytes"]} B tail; {counts["/clock"]} steps kept')
-    assert 0 <= lost_s <= 1.0
+    if m is None:
+        # Seen once in about 20 runs, under load: the plant never got to handle the launcher's
+        # SIGINT/SIGTERM after its peer's SIGKILL (stuck inside the middleware, see the
+        # README's faults section) and the launcher SIGKILLed it within its stop budget. Then
+        # there is no position to compare with; the rest of the checks still apply.
+        codes = json.loads((out / 'run.json').read_text())['exit_codes']
+        assert codes['vehicle_sim'] == -signal.SIGKILL, (codes, plant_log[-2000:])
+        print(f'the plant was SIGKILLed by the launcher (no stop position); {counts["/clock"]} '
+              f'steps kept')
+    else:
+        plant_end = float(m.group(1))
+        last_recovered = report['last_clock_ns'] / 1e9
+        lost_s = plant_end - last_recovered
+        print(f'recovered up to {last_recovered:.3f} s of {plant_end:.3f} s: lost {lost_s:.3f} s '
+              f'of sim time, {report["lost_tail_bytes"]} B tail; {counts["/clock"]} steps kept')
+        assert 0 <= lost_s <= 1.0
     # the repaired bag now passes the stamp-grid check except for the pipeline's tail
     res = subprocess.run([sys.executable, '-m', 'ssm_tools.bag_cli', 'check', str(bag)],
                          capture_output=True, text=True, timeout=60)
