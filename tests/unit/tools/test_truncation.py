@@ -132,6 +132,14 @@ def test_cli_refuses_damaged_bag_with_exit_code_2(intact, tmp_path):
     assert 'BAD /ssm/vehicle/odom: 298 messages, expected 300, missing 2 in 1 gaps' in out.stdout
 
 
+def _copied(src, tmp_path):
+    """A copy of the bag ``src`` at tmp_path/bag: its dir, its .mcap path and its bytes."""
+    d = tmp_path / 'bag'
+    shutil.copytree(src, d)
+    mcap_path = d / 'bag_0.mcap'
+    return d, mcap_path, bytearray(mcap_path.read_bytes())
+
+
 def _summary_channel_schema_offset(data: bytes) -> int:
     """File offset of the first summary Channel record's ``schema_id`` field (u16)."""
     summary_start = struct.unpack_from('<Q', data, len(data) - 8 - 29 + 9)[0]
@@ -220,10 +228,7 @@ def test_an_unknown_type_in_an_index_without_crc_is_refused_and_repaired(intact,
     # summary CRC: open_bag cannot tell, but verify (and so repair) must, and decoding
     # must raise a BagError, not rosbags' KeyError
     src, original = intact
-    d = tmp_path / 'bag'
-    shutil.copytree(src, d)
-    mcap_path = d / 'bag_0.mcap'
-    data = bytearray(mcap_path.read_bytes())
+    d, mcap_path, data = _copied(src, tmp_path)
     summary_start = struct.unpack_from('<Q', data, len(data) - 8 - 29 + 9)[0]
     at = data.index(b'nav_msgs/msg/Odometry', summary_start)
     data[at:at + 3] = b'dav'
@@ -280,10 +285,7 @@ def test_a_bag_missing_only_its_metadata_loses_no_bytes(intact, tmp_path):
 def test_a_damaged_stretch_mid_file_costs_only_its_chunks(intact, tmp_path, cut_summary):
     # new-user walk-through: 4 KiB overwritten at 20 MB of a 54 MB bag lost all 35 MB after it
     src, original = intact
-    d = tmp_path / 'bag'
-    shutil.copytree(src, d)
-    mcap_path = d / 'bag_0.mcap'
-    data = bytearray(mcap_path.read_bytes())
+    d, mcap_path, data = _copied(src, tmp_path)
     at = len(data) // 3
     data[at:at + 4096] = random.Random(5).randbytes(4096)
     if cut_summary:  # and no index: a recorder killed after the damage was written
@@ -313,10 +315,7 @@ def test_lost_first_messages_are_reported_by_check_and_repair(intact, tmp_path):
     # review: the expected count started at the first recovered stamp, so a repaired bag
     # whose first chunk was lost looked complete
     src, original = intact
-    d = tmp_path / 'bag'
-    shutil.copytree(src, d)
-    mcap_path = d / 'bag_0.mcap'
-    data = bytearray(mcap_path.read_bytes())
+    d, mcap_path, data = _copied(src, tmp_path)
     data[63:63 + 4096] = bytes(4096)  # zeros over the first chunk's header
     mcap_path.write_bytes(bytes(data))
     report = repair(d)
