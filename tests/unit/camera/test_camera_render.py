@@ -10,7 +10,6 @@ import pytest
 from ssm_camera.core.camera import CameraModel
 from ssm_camera.core.errors import InvalidPoseError
 from ssm_camera.core.params import CameraParams
-from ssm_camera.core import render
 from ssm_camera.core.render import Renderer
 from ssm_vehicle_sim.core.course import Course
 
@@ -220,7 +219,6 @@ def test_skipping_the_far_poses_changes_no_frame():
         assert a.tobytes() == b.tobytes(), pose
         x, y, theta, _ = pose
         lf = fast.model.arm_offset
-        culled += render._centreline_distance(  # noqa: SLF001
-            x + lf * math.cos(theta) - fast._mid_x, y + lf * math.sin(theta) - fast._mid_y,
-            float(fast._half_len), fast._radius) > fast._tape_reach
+        culled += abs(fast.course.signed_distance(x + lf * math.cos(theta),
+                                                  y + lf * math.sin(theta))) > fast._tape_reach
     assert 20 < culled < 380, culled  # both sides of the threshold were exercised

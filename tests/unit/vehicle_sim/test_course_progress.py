@@ -32,3 +32,13 @@ def test_non_finite_points_keep_the_array_semantics():
     for x, y in ((math.nan, 0.0), (0.0, math.inf), (-math.inf, -0.5)):
         want = c.progress(np.float64(x), np.float64(y))
         assert repr(c.progress(x, y)) == repr(want)
+
+
+def test_signed_distance_scalar_path_matches_the_array_path_bit_for_bit():
+    course = Course()
+    rng = np.random.default_rng(4)
+    pts = rng.uniform([-2.0, -1.5], [2.0, 1.5], size=(2000, 2))
+    pts[:3] = [[course.left_centre_x, 0.3], [course.right_centre_x, -0.2], [1e300, -1e300]]
+    array = course.signed_distance(pts[:, 0], pts[:, 1])
+    for (x, y), d in zip(pts.tolist(), array.tolist()):
+        assert course.signed_distance(x, y) == d, (x, y)

@@ -137,7 +137,7 @@ class Renderer:
         tx = x + lf * math.cos(theta) - self._mid_x
         ty = y + lf * math.sin(theta) - self._mid_y
         ov = self._overlap
-        if _centreline_distance(tx, ty, float(self._half_len), self._radius) > self._tape_reach:
+        if abs(self.course.signed_distance(tx + self._mid_x, ty + self._mid_y)) > self._tape_reach:
             ov.fill(0.0)  # nothing in view; also keeps float32 finite for absurd poses (1e300 m)
             return ov
         m = np.array([[c, -s, tx], [s, c, ty]])
@@ -167,11 +167,6 @@ class Renderer:
                                  py[idx].astype(np.float64) + self._mid_y)
         hidden = np.asarray(self.course.in_gap(s), dtype=bool)
         ov[idx[hidden]] = 0.0
-
-
-def _centreline_distance(x: float, y: float, half_len: float, radius: float) -> float:
-    """Distance [m] of (x, y) [m], relative to the centre segment's middle, to the centreline."""
-    return abs(math.hypot(max(abs(x) - half_len, 0.0), y) - radius)
 
 
 def _gap_samples(course: Course, spacing: float) -> np.ndarray | None:

@@ -79,7 +79,18 @@ class Course:
 
     # --- queries ----------------------------------------------------------------------
     def signed_distance(self, x, y):
-        """Distance from (x, y) [m] to the centreline [m]; positive outside the loop."""
+        """Distance from (x, y) [m] to the centreline [m]; positive outside the loop.
+
+        Two Python floats take a scalar path (the renderer asks once per frame) with the
+        same result, bit for bit, as the array path (numpy's hypot, not math's).
+        """
+        if type(x) is float and type(y) is float:
+            dy = y - self.centre_y
+            if x < self.left_centre_x:
+                return float(np.hypot(x - self.left_centre_x, dy)) - self.radius
+            if x > self.right_centre_x:
+                return float(np.hypot(x - self.right_centre_x, dy)) - self.radius
+            return abs(dy) - self.radius
         x = np.asarray(x)
         y = np.asarray(y)
         dy = y - self.centre_y
