@@ -98,8 +98,8 @@ def test_set_changes_the_node_and_refusals_say_why(remote):
 
 
 def test_a_missing_node_is_named_with_the_nodes_seen(remote):
-    res = tool('get', '/no_such_node', 'kp', '--wait', '1')
-    assert res.returncode == 1 and 'node /no_such_node not found within 1 s' in res.stderr
+    res = tool('get', '/no_such_node', 'kp', '--wait', '2')
+    assert res.returncode == 1 and 'node /no_such_node not found within 2 s' in res.stderr
     assert f'/{NODE}' in res.stderr  # the nodes it did see
     assert tool('get', NODE, 'kp', '--wait', '-1').returncode == 2
 

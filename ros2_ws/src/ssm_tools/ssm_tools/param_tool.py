@@ -85,7 +85,7 @@ class Client:
             raise ParamToolError(f'node {self.target} not found within {wait_s:g} s (--wait); nodes '
                                  f'seen: {", ".join(seen) or "none"} (same ROS_DOMAIN_ID?)')
 
-    def _nodes_seen(self, settle_s: float = 2.0) -> list[str]:
+    def _nodes_seen(self, settle_s: float = 5.0) -> list[str]:
         """Other nodes in the graph, after up to ``settle_s`` more of discovery if none yet."""
         import time
         end = time.monotonic() + settle_s
