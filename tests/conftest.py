@@ -7,13 +7,18 @@ topics. Node tests use a private rclpy ``Context`` (fixture ``ros_context``).
 from __future__ import annotations
 
 import os
+import sys
+from pathlib import Path
 
 import pytest
+
+# helpers shared by several test folders (synthetic bags): importable by their module name
+sys.path.insert(0, str(Path(__file__).resolve().parent / 'support'))
 
 # Property tests: with CI set, hypothesis loads its built-in 'ci' profile (derandomize), so
 # CI runs every property test on a fixed sequence of examples and a CI failure reproduces
 # locally with CI=true; local runs keep exploring new examples. Their inputs must be
-# deterministic too (see tests/unit/tools/tools_synth.py).
+# deterministic too (see tests/support/bag_synth.py).
 
 # 30..101: clear of the default 0 and of the low ids users pick, and below 102, whose
 # Fast DDS ports (7400 + 250 * id + ...) would fall into Linux's ephemeral port range

@@ -73,6 +73,12 @@ _ssm_venv() {
   echo "$want" > "$stamp"
 }
 
+_ssm_colcon() {
+  ( cd "$SSM_WS" && "$SSM_VENV/bin/colcon" build --symlink-install \
+      --event-handlers console_cohesion- summary- status- \
+      > "$SSM_WS/colcon-build.log" 2>&1 )
+}
+
 _ssm_build() {
   # Build inputs: every file of the packages except Python modules (symlinked) and caches.
   local files stamp want
@@ -83,9 +89,13 @@ _ssm_build() {
     return
   fi
   _ssm_log "building ros2_ws with colcon (build inputs changed)"
-  ( cd "$SSM_WS" && "$SSM_VENV/bin/colcon" build --symlink-install \
-      --event-handlers console_cohesion- summary- status- \
-      > "$SSM_WS/colcon-build.log" 2>&1 ) || {
+  _ssm_colcon || {
+    # A build dir made before files moved between packages holds symlinks to files that no
+    # longer exist (colcon then fails with "can't copy ... doesn't exist"): clean once, retry.
+    _ssm_log "colcon build failed; cleaning ros2_ws/build and ros2_ws/install once and retrying"
+    rm -rf "$SSM_WS/build" "$SSM_WS/install"
+    _ssm_colcon
+  } || {
     tail -n 40 "$SSM_WS/colcon-build.log" >&2
     _ssm_die "colcon build failed; full log in ros2_ws/colcon-build.log"
   }

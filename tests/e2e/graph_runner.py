@@ -12,7 +12,7 @@ import sys
 import time
 from pathlib import Path
 
-LAUNCHER = [sys.executable, '-m', 'ssm_tools.launcher']
+LAUNCHER = [sys.executable, '-m', 'ssm_bringup.launcher']
 
 
 def run_launcher(args: list[str], timeout: float = 300.0) -> subprocess.CompletedProcess:

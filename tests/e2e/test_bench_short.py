@@ -32,7 +32,7 @@ FIGURES = {
 
 def test_short_bench_writes_every_figure_and_compares(tmp_path):
     out = tmp_path / 'bench'
-    cmd = [sys.executable, '-m', 'ssm_tools.bench', '--short', '--duration', '1.0', '--out', str(out)]
+    cmd = [sys.executable, '-m', 'ssm_bench.bench', '--short', '--duration', '1.0', '--out', str(out)]
     res = subprocess.run(cmd, capture_output=True, text=True, timeout=600, env=dict(os.environ),
                          stdin=subprocess.DEVNULL)
     assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-3000:]
@@ -47,7 +47,7 @@ def test_short_bench_writes_every_figure_and_compares(tmp_path):
         assert t['verdict'] in ('PASS', 'FAIL'), (key, t)
     assert 'PASS' in res.stdout or 'FAIL' in res.stdout
     # --compare against itself: nothing moved
-    res2 = subprocess.run([sys.executable, '-m', 'ssm_tools.bench', '--short', '--only', 'headless',
+    res2 = subprocess.run([sys.executable, '-m', 'ssm_bench.bench', '--short', '--only', 'headless',
                            '--duration', '0.5', '--out', str(tmp_path / 'b2'),
                            '--compare', str(out / 'bench.json')],
                           capture_output=True, text=True, timeout=300, env=dict(os.environ),
@@ -59,7 +59,7 @@ def test_short_bench_writes_every_figure_and_compares(tmp_path):
 
 
 def test_floor_refuses_a_run_too_short_to_measure():
-    res = subprocess.run([sys.executable, '-m', 'ssm_tools.bench_floor', '--steps', '5'],
+    res = subprocess.run([sys.executable, '-m', 'ssm_bench.floor', '--steps', '5'],
                          capture_output=True, text=True, timeout=60, stdin=subprocess.DEVNULL)
     assert res.returncode == 2 and '--steps must be at least 10, got 5' in res.stderr
 
@@ -71,12 +71,12 @@ def test_bad_arguments_are_refused_before_any_run(tmp_path, bad):
         garbage = tmp_path / 'bench.json'
         garbage.write_text('{"not": "a bench"')
         for path in ('/nonexistent/bench.json', str(garbage)):
-            res = subprocess.run([sys.executable, '-m', 'ssm_tools.bench', '--compare', path,
+            res = subprocess.run([sys.executable, '-m', 'ssm_bench.bench', '--compare', path,
                                   '--out', str(tmp_path / 'b')], capture_output=True, text=True,
                                  timeout=60, stdin=subprocess.DEVNULL)
             assert res.returncode == 2 and 'not a readable bench.json' in res.stderr, res.stderr
         assert not (tmp_path / 'b').exists()
         return
-    res = subprocess.run([sys.executable, '-m', 'ssm_tools.bench', *bad, '--out', str(tmp_path / 'b')],
+    res = subprocess.run([sys.executable, '-m', 'ssm_bench.bench', *bad, '--out', str(tmp_path / 'b')],
                          capture_output=True, text=True, timeout=60, stdin=subprocess.DEVNULL)
     assert res.returncode == 2 and '--repeat must be >= 1' in res.stderr, res.stderr

@@ -12,7 +12,7 @@ import pytest
 from mcap.reader import make_reader
 
 from graph_runner import run_launcher
-from ssm_tools.bag import find_mcap
+from ssm_bag.reader import find_mcap
 
 pytestmark = pytest.mark.e2e
 

@@ -15,9 +15,9 @@ import pytest
 from mcap.reader import make_reader
 
 from graph_runner import run_launcher
-from ssm_tools.bag import find_mcap, open_bag
-from ssm_tools.bag_writer import BagWriter
-from ssm_tools.topics import spec_for
+from ssm_bag.reader import find_mcap, open_bag
+from ssm_bag.writer import BagWriter
+from ssm_common.topics import spec_for
 
 pytestmark = pytest.mark.e2e
 
@@ -50,7 +50,7 @@ def _holed_copy(src_bag, dst_bag):
 
 
 def _analyze(bag, out):
-    res = subprocess.run([sys.executable, '-m', 'ssm_tools.analysis.cli', str(bag), '--out', str(out)],
+    res = subprocess.run([sys.executable, '-m', 'ssm_analysis.cli', str(bag), '--out', str(out)],
                          capture_output=True, text=True, timeout=180)
     assert res.returncode == 0, res.stderr[-3000:]
     return res.stdout, json.loads((out / 'metrics.json').read_text())['counts']
@@ -59,7 +59,7 @@ def _analyze(bag, out):
 def test_intact_recording_has_no_gap_on_any_stream(recorded):
     report = json.loads((recorded / 'bag' / 'recording_report.json').read_text())
     assert report['all_ok'], report
-    res = subprocess.run([sys.executable, '-m', 'ssm_tools.bag_cli', 'check', str(recorded / 'bag')],
+    res = subprocess.run([sys.executable, '-m', 'ssm_bag.cli', 'check', str(recorded / 'bag')],
                          capture_output=True, text=True, timeout=60)
     assert res.returncode == 0, res.stdout
     stdout, counts = _analyze(recorded / 'bag', recorded / 'analysis')
@@ -80,7 +80,7 @@ def test_holes_are_reported_per_topic_by_analyze_and_check(recorded, tmp_path):
         assert c['gaps'] == (1 if want else 0), (topic, c)
         line = f'  {topic}: {c["received"]}/{c["expected"]} received, {want} missing in gaps'
         assert line in stdout.splitlines(), (line, stdout)
-    res = subprocess.run([sys.executable, '-m', 'ssm_tools.bag_cli', 'check', str(holed)],
+    res = subprocess.run([sys.executable, '-m', 'ssm_bag.cli', 'check', str(holed)],
                          capture_output=True, text=True, timeout=60)
     assert res.returncode == 1, res.stdout
     for topic, idx in HOLES.items():

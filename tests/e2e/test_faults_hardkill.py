@@ -21,7 +21,7 @@ from pathlib import Path
 import pytest
 
 from graph_runner import ensure_stopped, node_pid, start_launcher, wait_for_file_growth
-from ssm_tools.bag import open_bag
+from ssm_bag.reader import open_bag
 
 pytestmark = pytest.mark.e2e
 
@@ -86,7 +86,7 @@ def test_recorder_sigkill_makes_the_launcher_exit_1_naming_it(killed_run):
 def test_analysis_refuses_the_damaged_bag_naming_the_repair_command(killed_run):
     bag = killed_run['out'] / 'bag'
     t0 = time.monotonic()
-    res = subprocess.run([sys.executable, '-m', 'ssm_tools.analysis.cli', str(bag)],
+    res = subprocess.run([sys.executable, '-m', 'ssm_analysis.cli', str(bag)],
                          capture_output=True, text=True, timeout=60)
     took = time.monotonic() - t0
     assert res.returncode == 2, (res.stdout, res.stderr)
@@ -101,7 +101,7 @@ def test_analysis_refuses_the_damaged_bag_naming_the_repair_command(killed_run):
 def test_repair_recovers_all_but_the_last_second_and_reports_the_loss(killed_run):
     out = killed_run['out']
     bag = out / 'bag'
-    res = subprocess.run([sys.executable, '-m', 'ssm_tools.bag_cli', 'repair', str(bag), '--json'],
+    res = subprocess.run([sys.executable, '-m', 'ssm_bag.cli', 'repair', str(bag), '--json'],
                          capture_output=True, text=True, timeout=120)
     assert res.returncode == 0, res.stderr
     report = json.loads(res.stdout)
@@ -135,7 +135,7 @@ def test_repair_recovers_all_but_the_last_second_and_reports_the_loss(killed_run
               f'of sim time, {report["lost_tail_bytes"]} B tail; {counts["/clock"]} steps kept')
         assert 0 <= lost_s <= 1.0
     # the repaired bag now passes the stamp-grid check except for the pipeline's tail
-    res = subprocess.run([sys.executable, '-m', 'ssm_tools.bag_cli', 'check', str(bag)],
+    res = subprocess.run([sys.executable, '-m', 'ssm_bag.cli', 'check', str(bag)],
                          capture_output=True, text=True, timeout=60)
     assert 'missing 0 in 0 gaps' in res.stdout, res.stdout
 

@@ -20,8 +20,8 @@ from pathlib import Path
 import pytest
 
 from graph_runner import ensure_stopped, run_launcher, start_launcher
-from ssm_tools.bag import open_bag
-from ssm_tools.errors import BagTruncatedError
+from ssm_bag.reader import open_bag
+from ssm_bag.errors import BagTruncatedError
 
 pytestmark = pytest.mark.e2e
 
@@ -132,7 +132,7 @@ def test_disk_full_mid_run_stops_the_recorder_cleanly_and_the_launcher_names_it(
         ballast.unlink()
         with pytest.raises(BagTruncatedError, match='scripts/bag repair'):
             open_bag(out / 'bag')
-        res = subprocess.run([sys.executable, '-m', 'ssm_tools.bag_cli', 'repair', str(out / 'bag')],
+        res = subprocess.run([sys.executable, '-m', 'ssm_bag.cli', 'repair', str(out / 'bag')],
                              capture_output=True, text=True, timeout=120)
         assert res.returncode == 0, res.stderr
         print(res.stdout)

@@ -17,7 +17,7 @@ import pytest
 
 from graph_runner import ensure_stopped, next_bag_file, node_pid, start_launcher, wait_for_file_growth
 from ssm_common import spin
-from ssm_tools.bag import open_bag
+from ssm_bag.reader import open_bag
 
 pytestmark = pytest.mark.e2e
 

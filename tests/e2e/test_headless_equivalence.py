@@ -6,7 +6,7 @@ import struct
 import pytest
 
 from graph_runner import run_launcher
-from ssm_tools import headless
+from ssm_bringup import headless
 
 pytestmark = pytest.mark.e2e
 

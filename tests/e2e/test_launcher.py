@@ -10,7 +10,7 @@ import pytest
 
 from graph_runner import (ensure_stopped, next_bag_file, node_pid, run_launcher, start_launcher, stop,
                           wait_for_file_growth)
-from ssm_tools.bag import open_bag
+from ssm_bag.reader import open_bag
 
 pytestmark = pytest.mark.e2e
 

@@ -16,7 +16,7 @@ from ssm_camera.node import CameraNode
 from ssm_common.spin import StopFlag
 from ssm_controller.node import ControllerNode
 from ssm_vehicle_sim.core.params import yaml_values
-from ssm_vehicle_sim.graph import share_dir
+from ssm_bringup.graph import share_dir
 from ssm_vehicle_sim.node import VehicleSimNode
 
 
@@ -28,7 +28,7 @@ def overrides_for(node: str, scenario: str | None, extra: dict[str, Any]) -> lis
     """Parameter overrides of ``node``: package defaults, scenario, then ``extra``."""
     values = yaml_values(share_dir(PACKAGES[node]) / 'config' / f'{node}.yaml', node)
     if scenario:
-        values.update(yaml_values(share_dir('ssm_vehicle_sim') / 'config' / 'scenarios' / f'{scenario}.yaml', node))
+        values.update(yaml_values(share_dir('ssm_bringup') / 'config' / 'scenarios' / f'{scenario}.yaml', node))
     values.update(extra)
     out = []
     for name, value in values.items():

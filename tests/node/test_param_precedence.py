@@ -13,9 +13,9 @@ from rclpy.node import Node
 
 from ssm_common.params import flatten
 from ssm_common.ros_params import declare_params
-from ssm_tools import launcher
-from ssm_tools import scenario as scn
-from ssm_vehicle_sim import graph as graph_desc
+from ssm_bringup import launcher
+from ssm_bringup import scenario as scn
+from ssm_bringup import graph as graph_desc
 
 pytestmark = pytest.mark.node
 

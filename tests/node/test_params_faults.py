@@ -17,8 +17,8 @@ from rclpy.parameter import Parameter
 
 from ssm_common.params import param
 from ssm_common.ros_params import declare_params, watch_params
-from ssm_tools.processes import executable_path
-from ssm_vehicle_sim import graph as graph_desc
+from ssm_bringup.processes import executable_path
+from ssm_bringup import graph as graph_desc
 
 pytestmark = pytest.mark.node
 

@@ -28,8 +28,8 @@ def test_recorder_records_clock_and_odom(ros_context, tmp_path):
     from rosgraph_msgs.msg import Clock
 
     from ssm_common import qos, stamps
-    from ssm_tools import bag
-    from ssm_tools.recorder_node import RecorderNode
+    import ssm_bag as bag
+    from ssm_recorder.node import RecorderNode
 
     out = tmp_path / 'bag'
     rec = RecorderNode(context=ros_context, parameter_overrides=[

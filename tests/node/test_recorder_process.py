@@ -14,10 +14,10 @@ pytestmark = pytest.mark.node
 
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM])
 def test_signal_closes_bag(tmp_path, sig, ros_domain):
-    from ssm_tools import bag
+    import ssm_bag as bag
     out = tmp_path / 'bag'
     env = dict(os.environ, ROS_DOMAIN_ID=str(ros_domain))
-    proc = subprocess.Popen([sys.executable, '-m', 'ssm_tools.recorder_node', '--ros-args',
+    proc = subprocess.Popen([sys.executable, '-m', 'ssm_recorder.node', '--ros-args',
                              '-p', f'output_dir:={out}'], env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
@@ -44,7 +44,7 @@ def test_existing_output_is_refused(tmp_path, ros_domain):
     out.mkdir()
     (out / 'old.mcap').write_bytes(b'x')
     env = dict(os.environ, ROS_DOMAIN_ID=str(ros_domain))
-    res = subprocess.run([sys.executable, '-m', 'ssm_tools.recorder_node', '--ros-args',
+    res = subprocess.run([sys.executable, '-m', 'ssm_recorder.node', '--ros-args',
                           '-p', f'output_dir:={out}'], env=env, capture_output=True, text=True,
                          timeout=60)
     assert res.returncode == 1 and 'refusing to overwrite' in res.stderr

@@ -11,7 +11,6 @@ and "Clock" for the plant.
 from __future__ import annotations
 
 import math
-import time
 
 import pytest
 from nav_msgs.msg import Odometry

@@ -13,7 +13,7 @@ ROOT = Path(__file__).resolve().parents[2]
 def test_second_setup_reinstalls_and_rebuilds_nothing():
     # the suite itself runs inside a set-up, so this is at least the second call
     start = time.monotonic()
-    res = subprocess.run(['bash', '-c', 'source scripts/lib/bootstrap.sh && python -c "import rclpy, ssm_tools"'],
+    res = subprocess.run(['bash', '-c', 'source scripts/lib/bootstrap.sh && python -c "import rclpy, ssm_bringup"'],
                          cwd=ROOT, capture_output=True, text=True, env=dict(os.environ), timeout=120)
     elapsed = time.monotonic() - start
     assert res.returncode == 0, res.stderr

@@ -3,25 +3,16 @@
 <package format="3">
   <name>ssm_tools</name>
   <version>0.1.0</version>
-  <description>Tools of ssm-sim: MCAP recorder node, bag library and repair, analysis and figures, launcher, topic tool, headless core loop, benchmark.</description>
+  <description>ros2cli stand-ins of ssm-sim for machines without ros2cli: scripts/topic (list, echo, hz, info) and scripts/param (list, get, set, describe, dump).</description>
   <maintainer email="ssm-sim@example.org">ssm-sim developers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>rosidl_parser</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>ssm_common</exec_depend>
-  <exec_depend>ssm_vehicle_sim</exec_depend>
-  <exec_depend>ssm_camera</exec_depend>
-  <exec_depend>ssm_controller</exec_depend>
-  <exec_depend>ssm_mocap</exec_depend>
-  <exec_depend>rosgraph_msgs</exec_depend>
-  <exec_depend>sensor_msgs</exec_depend>
-  <exec_depend>nav_msgs</exec_depend>
-  <exec_depend>geometry_msgs</exec_depend>
-  <exec_depend>std_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
-  <!-- mcap and rosbags (PyPI, pinned in requirements.txt) have no rosdep keys -->
 
   <test_depend>python3-pytest</test_depend>
 

@@ -6,7 +6,7 @@ import sys
 
 
 def test_importing_the_camera_core_loads_no_ros():
-    code = ('import sys, ssm_camera.core.render, ssm_camera.core.bench; '
+    code = ('import sys, ssm_camera.core.render, ssm_bench.render; '
             'bad = [m for m in sys.modules if m.split(".")[0] == "rclpy"]; '
             'print(bad); sys.exit(1 if bad else 0)')
     res = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True, timeout=60)

@@ -9,9 +9,9 @@ import pytest
 import yaml
 
 from ssm_common.params import flatten_defaults
-from ssm_tools.scenario import params_class
+from ssm_bringup.scenario import params_class
 from ssm_vehicle_sim.core.params import flatten_ros_yaml
-from ssm_vehicle_sim.graph import load_graph, param_files
+from ssm_bringup.graph import load_graph, param_files
 
 NODES = load_graph()
 

@@ -34,7 +34,7 @@ def test_core_imports_only_numpy_opencv_and_the_params_machinery():
 
 
 def test_importing_the_law_loads_no_ros_and_no_simulator():
-    code = ('import sys, ssm_controller.core.law, ssm_controller.core.bench; '
+    code = ('import sys, ssm_controller.core.law, ssm_bench.detect; '
             'bad = [m for m in sys.modules if m.split(".")[0] in '
             '("rclpy", "ssm_vehicle_sim", "ssm_camera")]; print(bad); sys.exit(1 if bad else 0)')
     res = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True, timeout=60)

@@ -21,12 +21,12 @@ import traceback
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-sys.path[:0] = [str(HERE), str(HERE.parent / 'tools')]
+sys.path[:0] = [str(HERE), str(HERE.parents[1] / 'support')]
 
 from test_truncation_fuzz import _check_outcome, _damaged  # noqa: E402
-from tools_synth import Synth, messages_in, write_synth_bag  # noqa: E402
+from bag_synth import Synth, messages_in, write_synth_bag  # noqa: E402
 
-from ssm_tools import bag  # noqa: E402
+import ssm_bag as bag  # noqa: E402
 
 
 def main(argv: list[str] | None = None) -> int:

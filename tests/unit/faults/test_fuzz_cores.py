@@ -12,7 +12,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from rclpy.serialization import serialize_message
@@ -28,9 +27,9 @@ from ssm_controller.core.law import SsmController
 from ssm_controller.core.params import ControllerParams
 from ssm_controller.node import image_array
 from ssm_mocap.core import MocapEmulator, MocapError, MocapParams
-from ssm_tools import scenario as scn
-from ssm_tools.cdr import stamp_ns
-from ssm_tools.errors import BagError
+from ssm_bringup import scenario as scn
+from ssm_bag.cdr import stamp_ns
+from ssm_bag.errors import BagError
 from ssm_vehicle_sim.core.errors import SimError
 from ssm_vehicle_sim.core.params import VehicleSimParams
 from ssm_vehicle_sim.core.plant import Plant
@@ -226,7 +225,7 @@ yaml_fragments = st.sampled_from([
 def test_scenario_loading_raises_only_scenario_error(tmp_path_factory, lines):
     path = tmp_path_factory.mktemp('fz') / 'fuzz.yaml'
     path.write_text('\n'.join(lines) + '\n', encoding='utf-8')
-    from ssm_vehicle_sim import graph as graph_desc
+    from ssm_bringup import graph as graph_desc
     nodes = graph_desc.load_graph()
     try:
         s = scn.load(path)

@@ -1,4 +1,4 @@
-"""``ssm_tools.processes.Graph.stop``: every node ends within the 5 s budget whatever it does
+"""``ssm_bringup.processes.Graph.stop``: every node ends within the 5 s budget whatever it does
 with SIGINT / SIGTERM, in order (plant first), with exit codes that say how each ended."""
 from __future__ import annotations
 
@@ -6,8 +6,8 @@ import signal
 import sys
 import time
 
-from ssm_tools.processes import STOP_BUDGET_S, Graph, NodeProcess
-from ssm_vehicle_sim.graph import NodeSpec
+from ssm_bringup.processes import STOP_BUDGET_S, Graph, NodeProcess
+from ssm_bringup.graph import NodeSpec
 
 POLITE = 'import signal,sys,time; signal.signal(signal.SIGINT, lambda *a: sys.exit(0)); time.sleep(60)'
 DEAF_TO_SIGINT = 'import signal,time; signal.signal(signal.SIGINT, signal.SIG_IGN); time.sleep(60)'

@@ -1,4 +1,4 @@
-"""Issue 7 "Truncation", beyond tests/unit/tools/test_truncation.py: compressed bags cut at
+"""Issue 7 "Truncation", beyond tests/unit/test_truncation.py: compressed bags cut at
 any offset, bags with bytes overwritten anywhere, and repeated repair. Every case is either
 refused with a named ``BagError`` naming the repair command, or repaired with a report whose
 recovered messages are exactly a prefix of what was written (an in-order subsequence when a
@@ -14,12 +14,12 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'tools'))
-from tools_synth import Synth, messages_in, write_synth_bag  # noqa: E402
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / 'support'))
+from bag_synth import Synth, messages_in, write_synth_bag  # noqa: E402
 
-from ssm_tools import bag  # noqa: E402
-from ssm_tools.errors import BagError, RepairError  # noqa: E402
-from ssm_tools.repair import repair  # noqa: E402
+import ssm_bag as bag  # noqa: E402
+from ssm_bag.errors import BagError, RepairError  # noqa: E402
+from ssm_bag.repair import repair  # noqa: E402
 
 FUZZ = settings(max_examples=40, deadline=None, derandomize=True,  # reproducible in CI
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])

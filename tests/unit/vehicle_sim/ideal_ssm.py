@@ -32,11 +32,12 @@ from ssm_vehicle_sim.core.schedule import CommandSchedule
 ROOT = Path(__file__).resolve().parents[3]
 CONFIG = ROOT / 'ros2_ws' / 'src' / 'ssm_vehicle_sim' / 'config'
 DEFAULTS_YAML = CONFIG / 'vehicle_sim.yaml'
+SCENARIOS = ROOT / 'ros2_ws' / 'src' / 'ssm_bringup' / 'config' / 'scenarios'
 
 
 def scenario_params(name: str, overrides: Mapping[str, Any] | None = None) -> VehicleSimParams:
     """Defaults file, then ``config/scenarios/<name>.yaml``, then ``overrides``."""
-    return load_params([DEFAULTS_YAML, CONFIG / 'scenarios' / f'{name}.yaml'], overrides)
+    return load_params([DEFAULTS_YAML, SCENARIOS / f'{name}.yaml'], overrides)
 
 
 def look_ahead_point(course: Course, px: float, py: float, arm_length: float) -> tuple[float, float]:

@@ -10,7 +10,7 @@ from ssm_common.params import ParameterError, iter_params, replace_flat
 
 from ssm_vehicle_sim.core.params import VehicleSimParams, load_params
 
-from .ideal_ssm import CONFIG, DEFAULTS_YAML, scenario_params
+from .ideal_ssm import DEFAULTS_YAML, SCENARIOS as SCENARIO_DIR, scenario_params
 
 SCENARIOS = ('high_speed', 'low_speed', 'static_friction')
 
@@ -24,7 +24,7 @@ def test_every_parameter_is_documented_with_a_unit_and_range_where_numeric():
 
 @pytest.mark.parametrize('name', SCENARIOS)
 def test_scenarios_are_valid_parameter_files(name):
-    path = CONFIG / 'scenarios' / f'{name}.yaml'
+    path = SCENARIO_DIR / f'{name}.yaml'
     text = path.read_text()
     assert text.startswith('# ')                       # one-line description for the launcher
     root = yaml.safe_load(text)

@@ -216,3 +216,38 @@ def spec_table(cls: type) -> list[tuple[str, str, str, str, str]]:
         rows.append((p.name, repr(p.default) if isinstance(p.default, str) else str(p.default),
                      rng, s.unit, s.description + (' (dynamic)' if s.dynamic else '')))
     return rows
+
+def nested(flat: dict[str, object]) -> dict[str, object]:
+    """``{'sim.laps': 1}`` -> ``{'sim': {'laps': 1}}`` (tuples as lists), for a parameter file.
+
+    The nesting matters: rcl's parameter-file parser keeps a dotted key (``sim.laps: 1``)
+    apart from the same parameter written nested (``sim: {laps: 2}``), and a nested value
+    of an earlier file then wins over the dotted one of a later file. The packages' defaults
+    and the scenarios are nested, so a file whose values must win over them is too.
+    """
+    doc: dict[str, object] = {}
+    names = set(flat)
+    for key, value in flat.items():
+        value = list(value) if isinstance(value, tuple) else value
+        parts = key.split('.')
+        if any('.'.join(parts[:i]) in names for i in range(1, len(parts))):
+            doc[key] = value  # 'a.b' beside 'a' (ROS allows both): only a dotted key can say it
+            continue
+        *parents, leaf = parts
+        node = doc
+        for part in parents:
+            node = node.setdefault(part, {})  # type: ignore[assignment]
+        node[leaf] = value  # type: ignore[index]
+    return doc
+
+
+def flat_params(doc: dict[str, object], prefix: str = '') -> dict[str, object]:
+    """``{'sim': {'laps': 1}}`` (or ``{'sim.laps': 1}``) -> ``{'sim.laps': 1}``."""
+    out: dict[str, object] = {}
+    for key, value in doc.items():
+        name = f'{prefix}{key}'
+        if isinstance(value, dict):
+            out.update(flat_params(value, name + '.'))
+        else:
+            out[name] = value
+    return out

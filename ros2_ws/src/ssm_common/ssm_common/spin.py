@@ -38,7 +38,7 @@ EXIT_BAD_PARAMETERS = 2
 EXECUTORS = ('events', 'single_threaded')
 
 #: Longest life after the first SIGINT/SIGTERM [s]; longer than the launcher's stop budget
-#: (``ssm_tools.processes.STOP_BUDGET_S``), so a supervised stop never reaches it.
+#: (``ssm_bringup.processes.STOP_BUDGET_S``), so a supervised stop never reaches it.
 STOP_GRACE_S = 10.0
 
 
@@ -106,7 +106,7 @@ def run_nodes(make_nodes: Callable[[object, StopFlag], list[Node]], *, name: str
     """``run`` for one or more nodes sharing one context and one executor.
 
     ``on_signal_stop(executor, nodes)`` runs when a signal stopped the spin, before the nodes
-    are closed (``ssm_tools.compose`` lets the others finish what the plant sent). Nodes are
+    are closed (``ssm_bringup.compose`` lets the others finish what the plant sent). Nodes are
     closed (their ``close()``, if any) in reverse order of creation, then destroyed.
     """
     context = rclpy.Context()

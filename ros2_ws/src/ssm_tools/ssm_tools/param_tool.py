@@ -19,7 +19,7 @@ from typing import Any, Sequence
 
 import yaml
 
-from ssm_vehicle_sim.graph import nested
+from ssm_common.params import nested
 
 #: rcl_interfaces/msg/ParameterType names, by value
 TYPE_NAMES = {0: 'not set', 1: 'bool', 2: 'integer', 3: 'double', 4: 'string', 5: 'byte array',
@@ -214,5 +214,5 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == '__main__':
-    from ssm_tools.cli_exit import run_main
+    from ssm_common.cli_exit import run_main
     sys.exit(run_main(main))

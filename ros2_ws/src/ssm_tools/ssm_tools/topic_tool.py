@@ -394,5 +394,5 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == '__main__':
-    from ssm_tools.cli_exit import run_main
+    from ssm_common.cli_exit import run_main
     sys.exit(run_main(main))

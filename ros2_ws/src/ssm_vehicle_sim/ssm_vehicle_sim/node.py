@@ -256,7 +256,7 @@ class VehicleSimNode(Node):
         self.stop.finish()
 
     def run_stats(self) -> dict:
-        """Figures of the finished run (read by ``ssm_tools.bench`` from the node's log)."""
+        """Figures of the finished run (read by ``ssm_bench.bench`` from the node's log)."""
         wall = time.monotonic() - self._wall_start
         steps = self.plant.k + 1
         sim_s = self.plant.t_ns / 1e9

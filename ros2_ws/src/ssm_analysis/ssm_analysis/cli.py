@@ -1,0 +1,91 @@
+"""``scripts/analyze BAG [--out DIR]``: figures and metrics.json of one run.
+
+Writes ``DIR/figures/fig4_ground_truth.png`` (needs odom / joint_states / tyre_state),
+``DIR/figures/fig89_mocap.png`` (needs mocap markers or the controller log) and
+``DIR/metrics.json``; prints a short summary. ``DIR`` defaults to the run folder that holds
+the bag directory (``OUT`` for ``OUT/bag``), the layout of ./scripts/run.
+Exit code 2 with one line naming the repair command for a damaged bag.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from ssm_analysis import figures, metrics
+from ssm_analysis.run import load_run
+from ssm_bag.reader import bag_dir_of
+from ssm_bag.errors import BagError
+
+
+def summary_lines(m: dict) -> list[str]:
+    """Human summary of a metrics dict."""
+    o = m.get('overall')
+    lines = [f'run {m["run"]}: sim {m["sim_duration_s"] or 0:.3f} s']
+    if o:
+        lines.append(f'  laps completed {o["laps_completed"]}, mean lap time '
+                     + (f'{o["lap_time_mean_s"]:.3f} s' if o['lap_time_mean_s'] else '-'))
+        for lap in m['laps']:
+            lt = f'{lap["lap_time_s"]:.3f} s' if lap['lap_time_s'] else '(partial)'
+            lines.append(f'  lap {lap["lap"]}: {lt}, front RMS straight/curve '
+                         f'{_mm(lap["front_rms_straight"])}/{_mm(lap["front_rms_curve"])} mm, '
+                         f'rear mid-curve offset {_mm(lap["rear_offset_mid_curve_mean"])} mm, '
+                         f'drifts {lap["drift_count"]}')
+        lines.append(f'  drift episodes {o["drift_count"]} ({o["drift_duration_s"]:.3f} s)')
+    for topic, c in m['counts'].items():
+        if c['expected'] is not None:
+            lines.append(f'  {topic}: {c["received"]}/{c["expected"]} received, '
+                         f'{c["missing_gaps"]} missing in gaps')
+    return lines
+
+
+def _mm(v: float | None) -> str:
+    return '-' if v is None else f'{v * 1e3:.1f}'
+
+
+def analyze(bag: Path, out: Path) -> dict:
+    """Load the run, write its figures and metrics.json into ``out``; return the metrics."""
+    run = load_run(bag)
+    figdir = out / 'figures'
+    figdir.mkdir(parents=True, exist_ok=True)
+    m = metrics.compute(run)
+    files = []
+    if run.odom is not None or run.tyre is not None or run.joints is not None:
+        files.append('figures/' + figures.save_fig4(run, figdir / 'fig4_ground_truth.png').name)
+    if run.markers is not None or run.log is not None:
+        files.append('figures/' + figures.save_mocap(run, figdir / 'fig89_mocap.png').name)
+    m['figures'] = files
+    (out / 'metrics.json').write_text(json.dumps(m, indent=1, allow_nan=False,
+                                                 default=_json_default))
+    return m
+
+
+def _json_default(o):
+    import numpy as np
+    if isinstance(o, np.generic):
+        return o.item()
+    raise TypeError(f'not JSON serialisable: {type(o)}')
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of scripts/analyze."""
+    ap = argparse.ArgumentParser(prog='scripts/analyze', description=__doc__.split('\n')[0])
+    ap.add_argument('bag', type=Path, help='bag directory (OUT/bag), or the run folder OUT')
+    ap.add_argument('--out', type=Path, default=None, help='output directory')
+    args = ap.parse_args(argv)
+    args.bag = bag_dir_of(args.bag)
+    out = args.out or args.bag.resolve().parent
+    try:
+        m = analyze(args.bag, out)
+    except BagError as exc:
+        print(f'error: {type(exc).__name__}: {exc}', file=sys.stderr)
+        return 2
+    print('\n'.join(summary_lines(m)))
+    print(f'wrote {", ".join(m["figures"] + ["metrics.json"])} to {out}')
+    return 0
+
+
+if __name__ == '__main__':
+    from ssm_common.cli_exit import run_main
+    sys.exit(run_main(main))

@@ -1,0 +1,157 @@
+"""Figures of a run, laid out like the paper's: Fig. 4 (simulation ground truth) and
+Figs. 8/9 (what the experiment measured: mocap markers and the controller log).
+
+Each function draws into a given list of four axes (so ``compare`` can overlay runs) and
+``save_*`` makes a 2x2 PNG. Data in radians; degrees only on the axes.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Sequence
+
+import matplotlib
+
+matplotlib.use('Agg')
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from ssm_analysis.kinematics import axle_positions, axle_speeds, marker_speed  # noqa: E402
+from ssm_analysis.run import Run  # noqa: E402
+from ssm_vehicle_sim.core.course import Course  # noqa: E402
+
+DEG = 180.0 / np.pi
+
+
+def _t(t_ns: np.ndarray) -> np.ndarray:
+    return t_ns * 1e-9
+
+
+def draw_course(ax, course: Course) -> None:
+    """Centreline (dashed) and tape edges of the course, equal axes."""
+    c = course.centreline(720)
+    c = np.vstack([c, c[:1]])
+    ax.plot(c[:, 0], c[:, 1], color='0.5', lw=0.8, ls='--', label='course centreline')
+    w = course.tape_width / 2
+    for sign in (-1, 1):
+        r = Course(course.straight_length, course.radius + sign * w, course.start_x,
+                   course.start_y - sign * w, course.tape_width).centreline(720)
+        ax.plot(*np.vstack([r, r[:1]]).T, color='0.8', lw=0.6)
+    ax.set_aspect('equal', adjustable='datalim')
+    ax.set_xlabel('x [m]')
+    ax.set_ylabel('y [m]')
+
+
+def _friction_spans(ax, run: Run) -> None:
+    """Shade the time spans of friction case 2 (drift) and 3 (slip)."""
+    if run.tyre is None or 'friction_case' not in run.tyre:
+        return
+    t = _t(run.tyre['t_ns'])
+    case = np.nan_to_num(run.tyre['friction_case']).round()
+    for value, colour, label in ((2, 'tab:red', 'case 2 drift'), (3, 'tab:orange', 'case 3 slip')):
+        on = case == value
+        edges = np.flatnonzero(np.diff(np.r_[0, on.astype(int), 0]))
+        for k, (a, b) in enumerate(zip(edges[::2], edges[1::2])):
+            ax.axvspan(t[a], t[b - 1] + 1e-3, color=colour, alpha=0.25, lw=0,
+                       label=label if k == 0 else None)
+
+
+def fig4_axes(axes: Sequence, run: Run, colour: str | None = None, solo: bool = True) -> None:
+    """Fig. 4-like panels from the plant's ground truth (odom, joint_states, tyre_state)."""
+    a, b, c, d = axes
+    tag = '' if solo else f' ({run.name})'
+    if solo:
+        draw_course(a, run.course)
+    if run.odom is not None:
+        front, rear = axle_positions(run.odom, run.l_f, run.l_r)
+        a.plot(front[:, 0], front[:, 1], lw=1, color=colour or 'tab:blue', label='front axle' + tag)
+        a.plot(rear[:, 0], rear[:, 1], lw=1, color=colour or 'tab:green', ls='-' if solo else ':',
+               label='rear axle' + tag)
+        vf, vr = axle_speeds(run.odom, run.l_f, run.l_r)
+        t = _t(run.odom.t_ns)
+        b.plot(t, vf, lw=1, color=colour or 'tab:blue', label='front axle' + tag)
+        b.plot(t, vr, lw=1, color=colour or 'tab:green', ls='-' if solo else ':',
+               label='rear axle' + tag)
+    if run.joints is not None and 'rear_steer' in run.joints.position:
+        c.plot(_t(run.joints.t_ns), run.joints.position['rear_steer'] * DEG, lw=1,
+               color=colour or 'tab:purple', label='rear steering (measured)' + tag)
+    if run.tyre is not None:
+        t = _t(run.tyre['t_ns'])
+        if 'front_slip_angle' in run.tyre:
+            d.plot(t, run.tyre['front_slip_angle'] * DEG, lw=1, color=colour or 'tab:blue',
+                   label='front slip' + tag)
+        if 'rear_slip_angle' in run.tyre:
+            d.plot(t, run.tyre['rear_slip_angle'] * DEG, lw=1, color=colour or 'tab:green',
+                   ls='-' if solo else ':', label='rear slip' + tag)
+        if solo:
+            _friction_spans(d, run)
+    a.set_title('(a) axle trajectories')
+    b.set(title='(b) axle speeds', xlabel='time [s]', ylabel='speed [m/s]')
+    c.set(title='(c) rear steering angle', xlabel='time [s]', ylabel='angle [deg]')
+    d.set(title='(d) tyre slip angles', xlabel='time [s]', ylabel='slip angle [deg]')
+
+
+def mocap_axes(axes: Sequence, run: Run, colour: str | None = None, solo: bool = True) -> None:
+    """Figs. 8/9-like panels from the mocap markers and the controller log alone."""
+    a, b, c, d = axes
+    tag = '' if solo else f' ({run.name})'
+    if solo:
+        draw_course(a, run.course)
+    mk = run.markers
+    if mk is not None:
+        a.plot(mk.front[:, 0], mk.front[:, 1], lw=1, color=colour or 'tab:blue',
+               label='front marker' + tag)
+        a.plot(mk.rear[:, 0], mk.rear[:, 1], lw=1, color=colour or 'tab:green',
+               ls='-' if solo else ':', label='rear marker' + tag)
+        t = _t(mk.t_ns)
+        b.plot(t, marker_speed(mk.t_ns, mk.front), lw=1, color=colour or 'tab:blue',
+               label='front axle' + tag)
+        b.plot(t, marker_speed(mk.t_ns, mk.rear), lw=1, color=colour or 'tab:green',
+               ls='-' if solo else ':', label='rear axle' + tag)
+    log = run.log
+    if log is not None:
+        t = _t(log['t_ns'])
+        if 'steer_measured' in log:
+            c.plot(t, log['steer_measured'] * DEG, lw=1, color=colour or 'tab:purple',
+                   label='measured' + tag)
+        if solo and 'steer_target' in log:
+            c.plot(t, log['steer_target'] * DEG, lw=0.8, color='0.4', ls='--', label='target')
+        if 'steer_error' in log:
+            d.plot(t, log['steer_error'] * DEG, lw=1, color=colour or 'tab:red',
+                   label='target - measured' + tag)
+    a.set_title('(a) marker trajectories (mocap)')
+    b.set(title='(b) axle speeds from markers', xlabel='time [s]', ylabel='speed [m/s]')
+    c.set(title='(c) steering angle (controller log)', xlabel='time [s]', ylabel='angle [deg]')
+    d.set(title='(d) steering error (controller log)', xlabel='time [s]', ylabel='error [deg]')
+
+
+def new_figure(title: str):
+    """A 2x2 figure with its four axes in paper order (a)..(d)."""
+    fig, ax = plt.subplots(2, 2, figsize=(12, 9))
+    fig.suptitle(title)
+    return fig, list(ax.flat)
+
+
+def finish(fig, axes, path: Path) -> Path:
+    """Legends, grids, layout; write ``path`` (PNG) and close the figure."""
+    for ax in axes:
+        ax.grid(True, lw=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7, loc='best')
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def save_fig4(run: Run, path: Path) -> Path:
+    """Fig. 4-like PNG of one run."""
+    fig, axes = new_figure(f'{run.name}: plant ground truth (cf. paper Fig. 4)')
+    fig4_axes(axes, run)
+    return finish(fig, axes, path)
+
+
+def save_mocap(run: Run, path: Path) -> Path:
+    """Figs. 8/9-like PNG of one run."""
+    fig, axes = new_figure(f'{run.name}: motion capture and controller log (cf. paper Figs. 8/9)')
+    mocap_axes(axes, run)
+    return finish(fig, axes, path)

@@ -1,0 +1,99 @@
+"""Gap check: does a topic's stamp sequence follow its lockstep grid?
+
+1 kHz streams have a stamp every 1 ms, the controller log every 10 ms, mocap sample ``n`` at
+``round(n * 1e9 / 240)`` ns. A complete lockstep recording has no gap. ``GapCounter`` is
+fed stamps in arrival order and counts missing messages (holes in the grid), repeated or
+backwards stamps, and stamps off the grid. Used live by the recorder, and on stored stamps
+by the analysis and by repair.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from ssm_common.topics import TopicSpec, mocap_index, mocap_stamp
+
+
+@dataclass
+class GapCounter:
+    """Running gap statistics of one topic.
+
+    Attributes:
+        spec: the topic (its grid decides what counts as a gap).
+        count: stamps fed.
+        first_ns: first stamp [ns] (None before the first).
+        last_ns: newest stamp [ns] (None before the first).
+        missing: messages absent from holes in the grid between first and last.
+        gaps: number of holes.
+        out_of_order: stamps older than the previous one (or equal to it, on a grid).
+        off_grid: stamps that are not on the grid.
+        holes: the first few holes as ``(after_ns, before_ns)`` [ns].
+    """
+
+    spec: TopicSpec
+    count: int = 0
+    first_ns: int | None = None
+    last_ns: int | None = None
+    missing: int = 0
+    gaps: int = 0
+    out_of_order: int = 0
+    off_grid: int = 0
+    holes: list[tuple[int, int]] = field(default_factory=list)
+    max_holes: int = 20
+
+    def _index(self, t_ns: int) -> int | None:
+        """Grid index of ``t_ns`` or None when it is off the grid."""
+        if self.spec.grid == 'mocap':
+            n = mocap_index(t_ns)
+            return n if mocap_stamp(n) == t_ns else None
+        p = self.spec.period_ns
+        return t_ns // p if t_ns % p == 0 else None
+
+    def feed(self, t_ns: int) -> int:
+        """Account for one stamp [ns]; return the messages missing just before it."""
+        self.count += 1
+        prev = self.last_ns
+        if prev is None:
+            self.first_ns = self.last_ns = t_ns
+            if self.spec.grid != 'none' and self._index(t_ns) is None:
+                self.off_grid += 1
+            return 0
+        if t_ns < prev or (t_ns == prev and self.spec.grid != 'none'):
+            # a topic without a grid (unstamped, logged at the newest /clock) may repeat a stamp
+            self.out_of_order += 1
+            return 0
+        self.last_ns = t_ns
+        if self.spec.grid == 'none':
+            return 0
+        i, j = self._index(prev), self._index(t_ns)
+        if j is None:
+            self.off_grid += 1
+            return 0
+        if i is None or j - i <= 1:
+            return 0
+        lost = j - i - 1
+        self.missing += lost
+        self.gaps += 1
+        if len(self.holes) < self.max_holes:
+            self.holes.append((prev, t_ns))
+        return lost
+
+    @property
+    def ok(self) -> bool:
+        """True when the stamps seen so far follow the grid exactly."""
+        return self.missing == 0 and self.out_of_order == 0 and self.off_grid == 0
+
+    def as_dict(self) -> dict:
+        """JSON-ready summary (stamps in ns)."""
+        return {'count': self.count, 'first_ns': self.first_ns, 'last_ns': self.last_ns,
+                'missing': self.missing, 'gaps': self.gaps, 'out_of_order': self.out_of_order,
+                'off_grid': self.off_grid, 'holes_ns': [list(h) for h in self.holes],
+                'grid': self.spec.grid, 'period_ns': self.spec.period_ns
+                if self.spec.grid == 'period' else None}
+
+
+def check_stamps(spec: TopicSpec, stamps_ns) -> GapCounter:
+    """Gap statistics of a whole stamp sequence [ns] (in recorded order)."""
+    counter = GapCounter(spec)
+    for t in stamps_ns:
+        counter.feed(int(t))
+    return counter

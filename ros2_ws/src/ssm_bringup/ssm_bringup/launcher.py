@@ -1,0 +1,328 @@
+"""``./scripts/run``: start the whole graph, record, analyse, summarise.
+
+    ./scripts/run                          # high_speed, 3 laps, lockstep, recorded + analysed
+    ./scripts/run --scenario low_speed --duration 5 --seed 3 --out runs/low
+    ./scripts/run --param controller.kp=0.6 --realtime
+
+Exit codes: 0 complete, 1 a node failed (named, with its last lines), 2 bad input (nothing
+started), 130 / 143 stopped by SIGINT / SIGTERM (the bag is closed and complete up to then).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from datetime import datetime
+from pathlib import Path
+from typing import Any
+
+from ssm_bringup import scenario as scn
+from ssm_bringup.processes import Graph, NodeProcess, node_argv, plant_stats
+from ssm_bringup import graph as graph_desc
+
+EXIT_OK, EXIT_NODE_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+MIN_FREE_BYTES = 200 * 1024 * 1024
+
+
+class LaunchError(Exception):
+    """Bad input to the launcher: printed as one line, exit code 2, nothing started."""
+
+
+def parse_args(argv: list[str] | None) -> argparse.Namespace:
+    ap = argparse.ArgumentParser(prog='scripts/run', description=__doc__.split('\n\n')[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument('--scenario', default='high_speed',
+                    help='bundled scenario name or path to a .yaml parameter file (default high_speed)')
+    length = ap.add_mutually_exclusive_group()
+    length.add_argument('--duration', type=float, help='sim time to run [s]')
+    length.add_argument('--laps', type=int, help='laps of the front axle to run')
+    ap.add_argument('--seed', type=int, help='seed of every random source (camera noise, mocap noise and occlusion)')
+    ap.add_argument('--realtime', action='store_true', help='wall-clock paced instead of lockstep')
+    ap.add_argument('--out', help='output folder (default runs/<timestamp>/)')
+    ap.add_argument('--no-record', action='store_true', help='do not record a bag (no analysis)')
+    ap.add_argument('--no-analysis', action='store_true', help='record but do not analyse')
+    ap.add_argument('--param', action='append', default=[], metavar='NODE.NAME=VALUE',
+                    help='parameter override, repeatable (e.g. controller.kp=0.8)')
+    ap.add_argument('--list-scenarios', action='store_true', help='print the bundled scenarios and exit')
+    ap.add_argument('--quiet', action='store_true', help='no progress line')
+    ap.add_argument('--compose', action='store_true',
+                    help='run every node in one process (separate nodes, one executor): faster, '
+                         'less isolated; logs in OUT/logs/graph.log')
+    return ap.parse_args(argv)
+
+
+def build_plan(args: argparse.Namespace) -> dict[str, Any]:
+    """Validate everything and decide what to start. Raises LaunchError on bad input."""
+    try:
+        nodes = graph_desc.select(graph_desc.load_graph(), [] if args.no_record else ['record'])
+        path = scn.resolve(args.scenario)
+        scenario = scn.load(path)
+        names = [n.name for n in nodes]
+        overrides: dict[str, dict[str, Any]] = {n: {} for n in names}
+        for text in args.param:
+            node, pname, value = scn.parse_override(text, names)
+            overrides[node][pname] = value
+        plant = overrides[graph_desc.PLANT]
+        if args.duration is not None:
+            plant['sim.duration'], plant['sim.laps'] = args.duration, 0
+        if args.laps is not None:
+            plant['sim.laps'], plant['sim.duration'] = args.laps, 0.0
+        if args.realtime:
+            plant['sim.clock_mode'] = 'realtime'
+        if args.seed is not None:
+            for spec in nodes:
+                if 'seed' in {p.name for p in scn.iter_params(scn.params_class(spec))}:
+                    overrides[spec.name]['seed'] = args.seed
+        plant.update(graph_desc.plant_wiring(nodes))
+        resolved = scn.check(scenario, nodes, overrides)
+    except (scn.ScenarioError, graph_desc.GraphError) as exc:
+        raise LaunchError(str(exc)) from exc
+    sim = resolved[graph_desc.PLANT].sim
+    if not args.no_record and sim.duration <= 0 and sim.laps <= 0:
+        zero = ' (--duration 0 and --laps 0 mean "no end")' if (
+            args.duration == 0 or args.laps == 0) else ' (or set sim.duration / sim.laps in the scenario)'
+        raise LaunchError(f'a recorded run needs an end: give --duration SECONDS > 0 or --laps N > 0{zero}')
+    return {'nodes': nodes, 'scenario': scenario, 'overrides': overrides, 'resolved': resolved}
+
+
+def prepare_out(args: argparse.Namespace) -> Path:
+    """Create the output folder and check it is writable with room to spare."""
+    out = Path(args.out) if args.out else Path('runs') / datetime.now().strftime('%Y%m%d-%H%M%S')
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / 'logs').mkdir(exist_ok=True)
+        probe = out / '.write-test'
+        probe.write_bytes(b'ok')
+        probe.unlink()
+    except OSError as exc:
+        raise LaunchError(f'output folder {out} is not writable: {exc.strerror}; choose another with --out')
+    if (out / 'bag').exists():
+        raise LaunchError(f'{out / "bag"} already exists; choose a new --out folder (nothing is overwritten)')
+    if not args.out:  # default location: keep runs/latest pointing at the newest run
+        latest = out.parent / 'latest'
+        try:
+            if latest.is_symlink() or not latest.exists():
+                latest.unlink(missing_ok=True)
+                latest.symlink_to(out.name)
+        except OSError:
+            pass  # a convenience only
+    free = shutil.disk_usage(out).free
+    if free < MIN_FREE_BYTES:
+        raise LaunchError(f'only {free // 2**20} MiB free under {out}; a run needs at least '
+                          f'{MIN_FREE_BYTES // 2**20} MiB (about 17 MB per sim second)')
+    return out.resolve()
+
+
+def write_overrides(out: Path, plan: dict[str, Any]) -> Path:
+    """The launcher's own parameter file (overrides and wiring), kept in OUT for the record.
+
+    Given last on every node's command line, so its values win over the defaults and the
+    scenario.
+    """
+    values = {node: ({**flat, 'output_dir': str(out / 'bag')} if node == 'recorder' else flat)
+              for node, flat in plan['overrides'].items()}
+    return graph_desc.write_params_file(out / 'launch_overrides.yaml', values)
+
+
+def write_scenario_params(out: Path, plan: dict[str, Any]) -> Path:
+    """The scenario as the nodes get it: one section per node, ``/**`` folded in (see
+    ``graph.scenario_per_node``), kept in OUT beside the overrides."""
+    names = [n.name for n in plan['nodes']]
+    per_node = graph_desc.scenario_per_node(plan['scenario'].path, names)
+    return graph_desc.write_params_file(out / 'scenario_params.yaml', per_node)
+
+
+#: wall seconds between progress lines when stderr is not a terminal (a log file)
+PROGRESS_LOG_PERIOD_S = 5.0
+
+
+class Progress:
+    """Progress fed by /ssm/vehicle/status (10 Hz): one line updated in place on a terminal,
+    a plain line every ``PROGRESS_LOG_PERIOD_S`` otherwise."""
+
+    def __init__(self, quiet: bool) -> None:
+        self.quiet = quiet
+        self.tty = sys.stderr.isatty()
+        self._next_line_s = 0.0
+        self._line = self._printed = ''  # the newest progress line, the last one printed
+        self.last: dict[str, float] = {}
+        self._node = None
+        self._ctx = None
+
+    def start(self) -> None:
+        import rclpy
+        from sensor_msgs.msg import JointState
+
+        from ssm_common import named_values, qos
+        self._ctx = rclpy.Context()
+        rclpy.init(context=self._ctx)
+        self._node = rclpy.create_node('ssm_launcher', context=self._ctx)
+
+        def on_status(msg):
+            self.last = named_values.read(msg)
+        self._node.create_subscription(JointState, '/ssm/vehicle/status', on_status, qos.latched())
+        from rclpy.executors import SingleThreadedExecutor
+        self._ex = SingleThreadedExecutor(context=self._ctx)
+        self._ex.add_node(self._node)
+
+    def poll(self, wall_elapsed: float) -> None:
+        if self._node is None:
+            return
+        self._ex.spin_once(timeout_sec=0.05)
+        if self.quiet or not self.last:
+            return
+        s = self.last
+        line = (f'sim {s.get("sim_time", 0.0):7.3f} s | RTF {s.get("real_time_factor", 0.0):4.2f} | '
+                f'lap {int(s.get("lap", 0))} | {s.get("speed", 0.0):4.2f} m/s | wall {wall_elapsed:6.1f} s ')
+        if self.tty:
+            print('\r' + line, end='', file=sys.stderr, flush=True)
+        elif wall_elapsed >= self._next_line_s:  # a log file: one plain line every 5 s
+            self._next_line_s = wall_elapsed + PROGRESS_LOG_PERIOD_S
+            print(line.rstrip(), file=sys.stderr, flush=True)
+            self._printed = line
+        self._line = line
+
+    def close(self) -> None:
+        if self._node is not None:
+            import rclpy
+            self._node.destroy_node()
+            rclpy.try_shutdown(context=self._ctx)
+        if not self.quiet and self.last and self.tty:
+            print(file=sys.stderr)
+        elif not self.quiet and self._line and self._line != self._printed:
+            print(self._line.rstrip(), file=sys.stderr, flush=True)  # the final state
+
+
+def composed_process(plan: dict[str, Any], scenario: Path, extra: Path, out: Path) -> NodeProcess:
+    """``--compose``: one process (``ssm_bringup.compose``) with every node; it ends like the plant."""
+    nodes = plan['nodes']
+    files: list[Path] = []
+    for spec in nodes:
+        files += graph_desc.param_files(spec)
+    files += [scenario, extra]
+    argv = [sys.executable, '-m', 'ssm_bringup.compose', '--nodes', ','.join(n.name for n in nodes),
+            '--ros-args']
+    for f in files:
+        argv += ['--params-file', str(f)]
+    plant = next(n for n in nodes if n.name == graph_desc.PLANT)
+    return NodeProcess(plant, argv, out / 'logs' / 'graph.log')
+
+
+def run(args: argparse.Namespace) -> int:
+    plan = build_plan(args)
+    out = prepare_out(args)
+    extra = write_overrides(out, plan)
+    scenario = write_scenario_params(out, plan)
+    procs = []
+    if getattr(args, 'compose', False):
+        procs.append(composed_process(plan, scenario, extra, out))
+    for spec in [] if procs else plan['nodes']:
+        files = graph_desc.param_files(spec) + [scenario, extra]
+        procs.append(NodeProcess(spec, node_argv(spec, files), out / 'logs' / f'{spec.name}.log'))
+    g = Graph(procs)
+    stop_signal: list[int] = []
+
+    def on_signal(signum, _frame):
+        stop_signal.append(signum)
+
+    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    progress = Progress(args.quiet)
+    t0 = time.monotonic()
+    failed = None
+    try:
+        g.start(dict(os.environ))
+        progress.start()
+        plant = g.by_name(graph_desc.PLANT)
+        while not stop_signal:
+            progress.poll(time.monotonic() - t0)
+            failed = g.first_failure()
+            if failed is not None or plant.poll() == 0:
+                break
+    finally:
+        progress.close()
+        codes = g.stop(signal.SIGINT)
+        for s, h in old.items():
+            signal.signal(s, h)
+    wall = time.monotonic() - t0
+    stats = plant_stats(g.by_name(graph_desc.PLANT).log_path)
+    summary = {'scenario': str(plan['scenario'].path), 'out': str(out), 'wall_time_s': round(wall, 3),
+               'exit_codes': codes, 'argv': sys.argv[1:], 'plant': stats}
+    try:
+        (out / 'run.json').write_text(json.dumps(summary, indent=2))
+    except OSError as exc:
+        print(f'warning: cannot write {out / "run.json"}: {exc.strerror}', file=sys.stderr)
+    if failed is not None:
+        print(f'error: node {failed.name} ended with exit code {failed.poll()}; stopped the rest. '
+              f'Its last lines ({failed.log_path}):', file=sys.stderr)
+        for line in failed.last_lines():
+            print(f'  {line}', file=sys.stderr)
+        free = shutil.disk_usage(out).free
+        if free < 2**20:  # the node's own message may not have fitted in its log
+            print(f'error: the disk holding {out} is full ({free} B free); free some space, then '
+                  f'run `scripts/bag repair {out / "bag"}`', file=sys.stderr)
+        elif not args.no_record and not (out / 'bag' / 'metadata.yaml').exists():
+            print(f'the bag was not closed: run `scripts/bag repair {out / "bag"}` to recover '
+                  f'what was recorded', file=sys.stderr)
+        return EXIT_NODE_FAILED
+    recorded = not args.no_record
+    if recorded:
+        print(f'bag:     {out / "bag"}')
+    if stop_signal:
+        print(f'stopped by {signal.Signals(stop_signal[0]).name}; outputs in {out}'
+              + (f'; `scripts/analyze {out / "bag"}` analyses what was recorded' if recorded else ''),
+              file=sys.stderr)
+        return 128 + stop_signal[0]
+    code = analyse(out) if recorded and not args.no_analysis else EXIT_OK
+    warning = realtime_warning(stats)
+    if warning:
+        print(warning, file=sys.stderr)
+    return code
+
+
+#: share of steps more than 2 ms behind the wall clock above which a realtime run is flagged
+REALTIME_LATE_WARN = 0.01
+
+
+def realtime_warning(stats: dict | None) -> str | None:
+    """A warning when a realtime run fell behind the wall clock on more than 1 % of its steps.
+
+    Then the commands reached the plant late, so the run shows this machine's load, not the
+    model (the car may even lose the tape); lockstep, the default, has no such effect.
+    """
+    if not stats or stats.get('mode') != 'realtime' or not stats.get('steps'):
+        return None
+    steps, behind, late = stats['steps'], stats['steps_over_2ms'], stats['late_steps']
+    if behind <= REALTIME_LATE_WARN * steps:
+        return None
+    return (f'warning: realtime run fell behind the wall clock: {behind} of {steps} steps more than '
+            f'2 ms behind ({100 * behind / steps:.1f} %), {late} late commands, worst lag '
+            f'{stats["worst_lag_ms"]:.1f} ms; the results show this machine\'s load, not the '
+            f'model: run in lockstep (without --realtime) for them')
+
+
+def analyse(out: Path) -> int:
+    """Run the analysis on the run's bag and print its summary table."""
+    cmd = [sys.executable, '-m', 'ssm_analysis.cli', str(out / 'bag'), '--out', str(out)]
+    return subprocess.call(cmd)
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse_args(argv)
+    if args.list_scenarios:
+        for name in scn.available():
+            print(f'{name:20s} {scn.load(scn.resolve(name)).description}')
+        return EXIT_OK
+    try:
+        return run(args)
+    except LaunchError as exc:
+        print(f'error: {exc}', file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,65 @@
+"""Parameters of the recorder node: one frozen dataclass, defaults in config/recorder.yaml."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ssm_common.params import ParameterError, param
+from ssm_common.topics import DEFAULT_TOPICS, TopicSpec, UnknownTopicTypeError, spec_for
+
+
+@dataclass(frozen=True)
+class RecorderParams:
+    """Parameters of the ``recorder`` node (defaults in config/recorder.yaml)."""
+
+    output_dir: str = param('bag', 'bag directory to create (metadata.yaml + one .mcap); must '
+                            'not exist or be empty', unit='path')
+    topics: tuple[str, ...] = param(DEFAULT_TOPICS, 'topics to record; a topic outside the '
+                                    'contract table is given as name:pkg/msg/Type')
+    progress_topic: str = param('/ssm/recorder/progress', 'where lockstep progress '
+                                '(rosgraph_msgs/Clock) is published')
+    progress_period_steps: int = param(10, 'publish progress every this many /clock steps',
+                                       unit='steps', low=1, high=1000)
+    max_chunk_bytes: int = param(1 << 20, 'close an MCAP chunk (hand it to the OS) once it '
+                                 'holds this many bytes', unit='B', low=4096, high=64 << 20)
+    max_chunk_age: float = param(0.5, 'close an MCAP chunk once its oldest message is this '
+                                 'old (bounds the loss of a killed recorder)', unit='s',
+                                 low=0.01, high=10.0)
+    compression: str = param('none', 'chunk compression inside the MCAP file',
+                             choices=('none', 'zstd'))
+    drain_timeout: float = param(2.0, 'on SIGINT/SIGTERM keep taking already-delivered messages '
+                                 'until the topics are idle for 0.3 s, at most this long',
+                                 unit='s', low=0.0, high=30.0)
+    executor: str = param('events', 'rclpy executor that runs the subscriptions (events is '
+                          'the faster)', choices=('events', 'single_threaded'))
+    custom_data: str = param('', 'comma-separated key=value pairs for metadata.yaml '
+                             'custom_data (e.g. l_f=0.075,l_r=0.15 for the analysis)')
+
+    def check(self) -> None:
+        """Cross-field rules: topics unique and known (or typed), custom_data well formed."""
+        names = [t.split(':', 1)[0] for t in self.topics]
+        if len(set(names)) != len(names):
+            raise ParameterError(f'topics: a topic is listed twice in {list(self.topics)}')
+        for entry in self.topics:
+            name, _, msgtype = entry.partition(':')
+            try:
+                spec_for(name, msgtype or None)
+            except UnknownTopicTypeError as exc:
+                raise ParameterError(f'topics: {exc}') from exc
+        for kv in self._custom_items():
+            if '=' not in kv or not kv.split('=', 1)[0].strip():
+                raise ParameterError(f'custom_data: {kv!r} is not key=value')
+
+    def topic_specs(self) -> list[TopicSpec]:
+        """The specs of the topics to record, in the order given."""
+        out = []
+        for entry in self.topics:
+            name, _, msgtype = entry.partition(':')
+            out.append(spec_for(name, msgtype or None))
+        return out
+
+    def _custom_items(self) -> list[str]:
+        return [kv for kv in self.custom_data.split(',') if kv.strip()]
+
+    def custom_dict(self) -> dict[str, str]:
+        """``custom_data`` as a mapping."""
+        return {k.strip(): v.strip() for k, v in (kv.split('=', 1) for kv in self._custom_items())}

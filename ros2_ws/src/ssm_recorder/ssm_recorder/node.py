@@ -1,0 +1,167 @@
+"""ROS node ``recorder``: records /clock and the /ssm topics into a rosbag2 MCAP bag.
+
+Thin node: declares ``RecorderParams``, subscribes with ``raw=True`` (serialized CDR, no
+deserialisation) to each topic, hands the bytes to ``RecorderCore`` and publishes lockstep
+progress (rosgraph_msgs/Clock, reliable) on ``progress_topic``: every
+``progress_period_steps`` steps, and on a 0.1 s wall timer when it advanced in between. QoS: 1 kHz streams reliable
+volatile keep-last ``STREAM_DEPTH``; latched topics reliable transient local depth 1.
+Runs under ``ssm_common.spin.run``: SIGINT / SIGTERM stop the spin loop, then ``close()``
+writes the MCAP summary, metadata.yaml and recording_report.json.
+"""
+from __future__ import annotations
+
+import importlib
+import sys
+import time
+
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+
+from ssm_common import qos, raw_cdr, spin
+from ssm_common.ros_params import declare_params
+from ssm_bag.errors import BagError, repair_hint
+from ssm_recorder.core import RecorderCore, RecorderParams
+
+FLUSH_TIMER_S = 0.1
+DRAIN_IDLE_S = 0.3  # a stop request ends the drain after this long without a message [s]
+
+
+def message_class(msgtype: str) -> type:
+    """The rclpy message class of ``pkg/msg/Type``."""
+    pkg, kind, name = msgtype.split('/')
+    return getattr(importlib.import_module(f'{pkg}.{kind}'), name)
+
+
+class RecorderNode(Node):
+    """The recorder. ``close()`` finishes the bag (also called by ``main`` on shutdown)."""
+
+    def __init__(self, *, context: Context | None = None, stop: spin.StopFlag | None = None,
+                 **kwargs) -> None:
+        super().__init__('recorder', context=context, **kwargs)
+        self._stop = stop
+        self.write_error: str | None = None  # set when the bag could not be written (disk full)
+        self.params: RecorderParams = declare_params(self, RecorderParams)
+        self.core = RecorderCore(self.params)
+        self._progress_pub = self.create_publisher(Clock, self.params.progress_topic,
+                                                   qos.stream())
+        self._progress_msg = raw_cdr.ClockWriter()
+        self._draining = False
+        for spec in self.core.specs.values():
+            profile = qos.latched() if spec.latched else qos.stream()
+            self.create_subscription(message_class(spec.msgtype), spec.name,
+                                     self._callback(spec.name), profile, raw=True)
+        self.create_timer(FLUSH_TIMER_S, self._tick)
+        self.get_logger().info(f'recording {len(self.core.specs)} topics into '
+                               f'{self.core.bag_dir}')
+
+    def _publish_progress(self, t_ns: int) -> None:
+        if self._draining:
+            return  # stopping: no more progress, so a lockstep plant stops producing
+        self._progress_pub.publish(self._progress_msg.pack(t_ns))
+
+    def _tick(self) -> None:
+        """Wall-clock timer: flush an old chunk; report progress the step cadence missed."""
+        if self.write_error is not None:
+            return
+        try:
+            self.core.tick()
+        except OSError as exc:
+            self._write_failed(exc)
+            return
+        t = self.core.flush_progress()
+        if t is not None:
+            self._publish_progress(t)
+
+    def _callback(self, topic: str):
+        on_message = self.core.on_message
+
+        def cb(data: bytes) -> None:
+            if self.write_error is not None:
+                return
+            try:
+                t = on_message(topic, data)
+            except OSError as exc:
+                self._write_failed(exc)
+                return
+            if t is not None:
+                self._publish_progress(t)
+        return cb
+
+    def _write_failed(self, exc: OSError) -> None:
+        """The disk refused a write (full, or gone): stop recording and say so (exit 1)."""
+        clock = self.core.last_clock_ns
+        self.write_error = (f'cannot write the bag {self.core.bag_dir}: {exc.strerror or exc}; '
+                            f'recording stopped at sim time '
+                            f'{"-" if clock is None else f"{clock / 1e9:.3f} s"}')
+        self._draining = True  # no more progress: a lockstep plant stops producing
+        kept = self.core.abandon()
+        self.write_error += (f'; the file is kept readable up to its last complete chunk '
+                             f'({kept} B): {repair_hint(self.core.bag_dir)}')
+        if self._stop is None:
+            raise spin.NodeFailure(self.write_error) from exc
+        self._stop.fail(self.write_error)
+
+    def drain(self) -> int:
+        """Take the messages DDS has already delivered (the producers are stopping too).
+
+        Spins a private executor until no message arrived for ``DRAIN_IDLE_S`` or
+        ``drain_timeout`` passed; returns the number of messages drained. No progress is
+        published any more, so when the recorder alone is stopped a lockstep plant runs on
+        for at most its follower window and the drain ends well before ``drain_timeout``.
+        """
+        if self.params.drain_timeout <= 0 or not self.context.ok() or self.core.report or \
+                self.write_error is not None:
+            return 0
+        self._draining = True
+        before = total = sum(self.core.counts.values())
+        ex = SingleThreadedExecutor(context=self.context)
+        ex.add_node(self)
+        start = idle = time.monotonic()
+        try:
+            while time.monotonic() - start < self.params.drain_timeout and \
+                    time.monotonic() - idle < DRAIN_IDLE_S:
+                ex.spin_once(timeout_sec=0.02)
+                now_total = sum(self.core.counts.values())
+                if now_total != total:
+                    total, idle = now_total, time.monotonic()
+        finally:
+            ex.remove_node(self)
+            ex.shutdown(timeout_sec=1.0)
+        return total - before
+
+    def close(self) -> str:
+        """Drain, close the bag; return (and print) the per-topic summary."""
+        if self.write_error is not None:  # spin.run has printed it as the node's error
+            return f'bag {self.core.bag_dir} left unfinished: {self.write_error}'
+        drained = self.drain()
+        if drained:
+            self.get_logger().info(f'drained {drained} messages after the stop request')
+        try:
+            text = self.core.close()
+        except OSError as exc:
+            text = (f'bag {self.core.bag_dir} left unfinished ({exc.strerror or exc}); free some '
+                    f'space, then {repair_hint(self.core.bag_dir)}')
+            print(text, file=sys.stderr, flush=True)
+            return text
+        print(text, flush=True)
+        return text
+
+
+def main(args: list[str] | None = None) -> None:
+    """Console script ``recorder``: exit 0 on a signal (bag closed), 1 if the bag cannot be
+    created, 2 for bad parameters (``ssm_common.spin`` conventions)."""
+
+    def make(context, stop) -> RecorderNode:
+        try:
+            return RecorderNode(context=context, stop=stop)
+        except BagError as exc:
+            raise spin.NodeFailure(f'cannot record: {exc}') from exc
+
+    sys.exit(spin.run(make, name='recorder', args=args,
+                      executor=lambda node: node.params.executor))
+
+
+if __name__ == '__main__':
+    main()

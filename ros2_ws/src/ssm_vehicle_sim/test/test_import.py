@@ -1,5 +1,0 @@
-"""colcon test entry: the package imports (the project's suite lives in tests/)."""
-
-
-def test_import():
-    import ssm_vehicle_sim  # noqa: F401

@@ -1,0 +1,80 @@
+"""scripts/analyze and scripts/compare on synthetic bags: files written, metrics consistent."""
+from __future__ import annotations
+
+import json
+
+import pytest
+
+import ssm_bag as bag
+from ssm_analysis import cli, compare
+from ssm_bag.errors import BagNotFoundError
+from bag_synth import Synth, write_synth_bag
+
+
+@pytest.fixture(scope='module')
+def two_bags(tmp_path_factory):
+    root = tmp_path_factory.mktemp('cli')
+    write_synth_bag(root / 'fast' / 'bag', Synth(steps=2500, v=2.0, drop_odom=()))
+    write_synth_bag(root / 'slow' / 'bag', Synth(steps=2500, v=1.0, drift_k=10**9, drop_odom=()))
+    return root
+
+
+def _png_ok(path):
+    data = path.read_bytes()
+    return data[:8] == b'\x89PNG\r\n\x1a\n' and len(data) > 20_000
+
+
+def test_analyze_writes_figures_and_metrics(two_bags, capsys):
+    out = two_bags / 'fast'  # default: the run folder holding the bag
+    assert cli.main([str(two_bags / 'fast' / 'bag')]) == 0
+    assert _png_ok(out / 'figures' / 'fig4_ground_truth.png')
+    assert _png_ok(out / 'figures' / 'fig89_mocap.png')
+    m = json.loads((out / 'metrics.json').read_text())
+    assert m['overall']['laps_completed'] == 1 and m['overall']['drift_count'] == 1
+    assert m['run'] == 'fast'
+    assert 'laps completed 1' in capsys.readouterr().out
+
+
+def test_analyze_refuses_damaged_bag(two_bags, tmp_path, capsys):
+    import shutil
+    d = tmp_path / 'bag'
+    shutil.copytree(two_bags / 'fast' / 'bag', d)
+    (d / 'metadata.yaml').unlink()
+    assert cli.main([str(d), '--out', str(tmp_path / 'a')]) == 2
+    assert 'scripts/bag repair' in capsys.readouterr().err
+
+
+def test_compare_tabulates_side_by_side(two_bags, capsys):
+    out = two_bags / 'cmp'
+    assert compare.main([str(two_bags / 'fast' / 'bag'), str(two_bags / 'slow' / 'bag'),
+                         '--out', str(out)]) == 0
+    assert _png_ok(out / 'compare_fig4.png') and _png_ok(out / 'compare_fig89.png')
+    text = (out / 'compare_metrics.md').read_text()
+    assert text.splitlines()[0] == '| metric | fast | slow |'
+    assert '| drift episodes | 1 | 0 |' in text
+    assert '| mean front axle speed | 2.000 m/s | 1.000 m/s |' in text
+    runs = json.loads((out / 'compare_metrics.json').read_text())
+    assert [r['run'] for r in runs] == ['fast', 'slow']
+
+
+def test_a_run_folder_is_taken_for_its_bag_and_runs_can_be_labelled(two_bags, capsys):
+    # new-user walk-through: "scripts/analyze runs/x" failed with "holds no .mcap file"
+    assert cli.main([str(two_bags / 'fast')]) == 0
+    assert 'laps completed 1' in capsys.readouterr().out
+    with pytest.raises(BagNotFoundError, match=f'looks like a run folder: its bag is {two_bags / "fast" / "bag"}'):
+        bag.open_bag(two_bags / 'fast')  # the library takes paths as given, and says what was meant
+    out = two_bags / 'cmp_labels'
+    assert compare.main([str(two_bags / 'fast'), str(two_bags / 'slow'), '--out', str(out),
+                         '--label', '2 m/s', '--label', '1 m/s']) == 0
+    assert (out / 'compare_metrics.md').read_text().splitlines()[0] == '| metric | 2 m/s | 1 m/s |'
+    with pytest.raises(SystemExit) as exc:
+        compare.main([str(two_bags / 'fast'), str(two_bags / 'slow'), '--out', str(out),
+                      '--label', 'only one'])
+    assert exc.value.code == 2 and '1 --label for 2 bags' in capsys.readouterr().err
+
+
+def test_a_folder_without_a_bag_says_so(tmp_path, capsys):
+    (tmp_path / 'run' / 'bag').mkdir(parents=True)
+    (tmp_path / 'run' / 'bag' / 'notes.txt').write_text('x')
+    assert cli.main([str(tmp_path / 'run' / 'bag')]) == 2
+    assert 'holds no .mcap file' in capsys.readouterr().err

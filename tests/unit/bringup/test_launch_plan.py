@@ -1,0 +1,87 @@
+"""The launcher's plan: a bad value is blamed on where it came from."""
+from __future__ import annotations
+
+import pytest
+
+from ssm_bringup import launcher
+
+
+def _refusal(argv: list[str]) -> str:
+    with pytest.raises(launcher.LaunchError) as exc:
+        launcher.build_plan(launcher.parse_args(argv))
+    return str(exc.value)
+
+
+def test_a_bad_override_is_blamed_on_the_command_line_not_the_scenario():
+    # the scenario sets friction.model too; the bad value is the command line's
+    msg = _refusal(['--param', 'vehicle_sim.friction.model=dry'])
+    assert msg.startswith('command line (--param or a run option): vehicle_sim.friction.model: '), msg
+    assert 'high_speed.yaml' not in msg and "'dry' is not one of variable, static" in msg
+
+
+def test_a_bad_scenario_value_is_still_blamed_on_its_line(tmp_path):
+    sc = tmp_path / 's.yaml'
+    sc.write_text('controller:\n  ros__parameters:\n    kp: 9.0\n')
+    assert _refusal(['--scenario', str(sc), '--duration', '1']).startswith(f'{sc}:3: controller.kp')
+
+
+@pytest.mark.parametrize('argv', [['--duration', '0'], ['--laps', '0']])
+def test_zero_length_says_that_zero_means_no_end(argv):
+    msg = _refusal(argv)
+    assert 'needs an end' in msg and 'mean "no end"' in msg and 'in the scenario' not in msg
+
+
+def _stats(mode='realtime', steps=3000, behind=0, late=0, lag=1.0):
+    return {'mode': mode, 'steps': steps, 'steps_over_2ms': behind, 'late_steps': late,
+            'worst_lag_ms': lag}
+
+
+def test_a_realtime_run_that_fell_behind_is_flagged_with_its_figures():
+    msg = launcher.realtime_warning(_stats(behind=2409, late=2972, lag=243.4))
+    assert msg.startswith('warning: realtime run fell behind the wall clock: 2409 of 3000 steps')
+    assert '(80.3 %), 2972 late commands, worst lag 243.4 ms' in msg and 'lockstep' in msg
+    assert launcher.realtime_warning(_stats(behind=30)) is None  # 1 %: within the target
+    assert launcher.realtime_warning(_stats(behind=31)) is not None
+    assert launcher.realtime_warning(_stats(mode='lockstep', behind=2000)) is None
+    assert launcher.realtime_warning(None) is None  # no stats line (plant failed early)
+
+
+def test_progress_to_a_log_file_is_a_plain_line_every_5_s(capsys):
+    p = launcher.Progress(quiet=False)
+    assert not p.tty  # pytest's captured stderr is no terminal
+    p._node = object()  # noqa: SLF001 - no ROS here: feed the status by hand
+    p._ex = type('Ex', (), {'spin_once': lambda self, timeout_sec: None})()  # noqa: SLF001
+    p.last = {'sim_time': 1.5, 'real_time_factor': 0.8, 'lap': 1, 'speed': 2.0}
+    for wall in (0.0, 1.0, 4.9, 5.0, 9.9, 10.2):
+        p.poll(wall)
+    p.poll(11.0)
+    p._node = None  # noqa: SLF001 - nothing to destroy
+    p.close()  # the final state is printed too
+    err = capsys.readouterr().err
+    assert '\r' not in err
+    assert [line.split('wall')[1].strip() for line in err.splitlines()] == ['0.0 s', '5.0 s', '10.2 s', '11.0 s']
+
+
+def test_a_misspelt_name_gets_a_suggestion(tmp_path):
+    sc = tmp_path / 's.yaml'
+    sc.write_text('vehicle_sim:\n  ros__parameters:\n    sim:\n      duratoin: 2.0\n')
+    msg = _refusal(['--scenario', str(sc)])
+    assert f"{sc}:4: unknown parameter 'sim.duratoin' of node vehicle_sim (did you mean 'sim.duration'?)" in msg
+    msg = _refusal(['--param', 'controller.kpp=1.0'])
+    assert msg.startswith("--param controller.kpp: unknown parameter (did you mean 'kp'?)"), msg
+
+
+@pytest.mark.parametrize('tail,expect', [('', {'mode': 'lockstep', 'steps': 5}),
+                                         ('\x1b[0m', {'mode': 'lockstep', 'steps': 5}),
+                                         (' [custom suffix]', {'mode': 'lockstep', 'steps': 5}),
+                                         ('CUT', None)])
+def test_plant_stats_survive_colour_codes_and_a_cut_line(tmp_path, tail, expect):
+    from ssm_bringup.processes import plant_stats
+    line = '[INFO] [1.0] [vehicle_sim]: run stats: {"mode": "lockstep", "steps": 5}'
+    if tail == 'CUT':
+        line = line[:-5]
+        tail = ''
+    log = tmp_path / 'vehicle_sim.log'
+    log.write_text('first line\n' + line + tail + '\n')
+    assert plant_stats(log) == expect
+    assert plant_stats(tmp_path / 'missing.log') is None
