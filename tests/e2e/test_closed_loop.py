@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from graph_runner import run_launcher
-from ssm_bag.reader import joint_states, named_scalars, odometry, open_bag
+from ssm_bag import joint_states, named_scalars, odometry, open_bag
 from ssm_vehicle_sim.core.course import Course, LapCounter
 
 pytestmark = pytest.mark.e2e
