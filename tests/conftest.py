@@ -24,7 +24,37 @@ sys.path.insert(0, str(Path(__file__).resolve().parent / 'support'))
 # Fast DDS ports (7400 + 250 * id + ...) would fall into Linux's ephemeral port range
 # (32768-60999), where any outgoing socket may already hold one of them
 _DOMAIN_FIRST, _DOMAIN_LAST = 30, 101
-_DOMAIN = _DOMAIN_FIRST + os.getpid() % (_DOMAIN_LAST - _DOMAIN_FIRST + 1)
+
+
+def _reserve_domain() -> tuple[int, object]:
+    """A domain no other test process on this machine holds: the first free one from a
+    pid-derived start, taken with the launcher's own lock files (ssm_bringup.domains), so
+    two suites (or a suite and ./scripts/run --domain N) never share one. The lock lives as
+    long as this process."""
+    import fcntl
+    import json
+    import tempfile
+    lock_dir = Path(tempfile.gettempdir()) / 'ssm-sim-domains'
+    lock_dir.mkdir(parents=True, exist_ok=True)
+    span = _DOMAIN_LAST - _DOMAIN_FIRST + 1
+    for i in range(span):
+        domain = _DOMAIN_FIRST + (os.getpid() + i) % span
+        f = open(lock_dir / f'{domain}.lock', 'a+')
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            f.close()
+            continue
+        f.seek(0)
+        f.truncate()
+        f.write(json.dumps({'pid': os.getpid(), 'out': 'a pytest session'}))
+        f.flush()
+        return domain, f
+    raise RuntimeError(f'every test domain {_DOMAIN_FIRST}..{_DOMAIN_LAST} is held by another '
+                       f'test process; wait for them to end')
+
+
+_DOMAIN, _DOMAIN_LOCK = _reserve_domain()
 os.environ['ROS_DOMAIN_ID'] = str(_DOMAIN)
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.pop('ROS_LOCALHOST_ONLY', None)

@@ -1,7 +1,8 @@
 """Helpers for end-to-end tests: run ``./scripts/run``'s launcher as a subprocess.
 
-The subprocess inherits this test process's isolated DDS domain (tests/conftest.py), so
-parallel test runs and a user's own graph on the machine never see each other.
+The subprocess runs in this test process's own DDS domain (``--domain env``: tests/conftest.py
+reserved it with the launcher's lock files), so parallel test runs and a user's own graph on
+the machine never see each other, and a test can inspect the graph on ``ROS_DOMAIN_ID``.
 """
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ import sys
 import time
 from pathlib import Path
 
-LAUNCHER = [sys.executable, '-m', 'ssm_bringup.launcher']
+LAUNCHER = [sys.executable, '-m', 'ssm_bringup.launcher', '--domain', 'env']
 
 
 def run_launcher(args: list[str], timeout: float = 300.0) -> subprocess.CompletedProcess:

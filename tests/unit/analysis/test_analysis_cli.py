@@ -78,3 +78,19 @@ def test_a_folder_without_a_bag_says_so(tmp_path, capsys):
     (tmp_path / 'run' / 'bag' / 'notes.txt').write_text('x')
     assert cli.main([str(tmp_path / 'run' / 'bag')]) == 2
     assert 'holds no .mcap file' in capsys.readouterr().err
+
+
+def test_a_topic_counted_beyond_its_grid_is_an_error_not_zero_missing():
+    # two graphs on one domain: /clock 8000 received for a 4 s run used to read "0 missing"
+    from ssm_analysis.cli import over_count_error, summary_lines
+    m = {'run': 'x', 'sim_duration_s': 4.0, 'overall': None, 'counts': {
+        '/clock': {'received': 8000, 'expected': 4000, 'missing_gaps': 0},
+        '/ssm/vehicle/odom': {'received': 4000, 'expected': 4000, 'missing_gaps': 0},
+        '/ssm/controller/state': {'received': 3, 'expected': None, 'missing_gaps': 0}}}
+    lines = summary_lines(m)
+    assert any('/clock: 8000/4000' in ln and 'MORE THAN' in ln for ln in lines)
+    assert not any('odom' in ln and 'MORE THAN' in ln for ln in lines)
+    error = over_count_error(m)
+    assert error.startswith('error: /clock hold more') and 'DDS domain' in error
+    m['counts']['/clock']['received'] = 4000
+    assert over_count_error(m) is None

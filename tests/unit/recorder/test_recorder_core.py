@@ -84,3 +84,37 @@ def test_gap_grids():
     assert (log.missing, log.out_of_order) == (2, 1)
     assert expected_count(TOPICS['/ssm/mocap/markers'], 0, 1_000_000_000) == 241
     assert expected_count(TOPICS['/ssm/vehicle/odom'], 0, 999_000_000) == 1000
+
+
+def _odom(t_ns):
+    from nav_msgs.msg import Odometry
+    odom = Odometry()
+    odom.header.stamp.sec, odom.header.stamp.nanosec = divmod(t_ns, 10**9)
+    return serialize_message(odom)
+
+
+def test_report_counts_frames_lost_before_the_first_and_more_than_the_grid(tmp_path):
+    # a subscription matched late (its first 30 messages never arrived) and a topic that got
+    # every message twice (a second graph on the same DDS domain) are both not ok
+    p = from_flat(RecorderParams, {'output_dir': str(tmp_path / 'bag'), 'topics': (
+        '/clock', '/ssm/vehicle/odom', '/ssm/vehicle/tyre_state')})
+    core = RecorderCore(p)
+    for k in range(100):
+        t = k * 1_000_000
+        core.on_message('/clock', _clock(t))
+        if k >= 30:
+            core.on_message('/ssm/vehicle/odom', _odom(t))
+    summary = core.close()
+    report = json.loads((tmp_path / 'bag' / REPORT_NAME).read_text())
+    odom = report['topics']['/ssm/vehicle/odom']
+    assert (odom['count'], odom['missing_at_start'], odom['expected_to_last_clock']) == (70, 30, 100)
+    assert not odom['ok'] and report['topics']['/clock']['ok'] and not report['all_ok']
+    assert '30 missing at the start' in summary
+    assert report['topics']['/ssm/vehicle/tyre_state']['missing_at_start'] == 100
+
+    p2 = from_flat(RecorderParams, {'output_dir': str(tmp_path / 'bag2'), 'topics': ('/clock',)})
+    core2 = RecorderCore(p2)
+    for k in range(50):
+        core2.on_message('/clock', _clock(k * 1_000_000))
+    core2.close()
+    assert json.loads((tmp_path / 'bag2' / REPORT_NAME).read_text())['all_ok']

@@ -36,8 +36,24 @@ def summary_lines(m: dict) -> list[str]:
     for topic, c in m['counts'].items():
         if c['expected'] is not None:
             lines.append(f'  {topic}: {c["received"]}/{c["expected"]} received, '
-                         f'{c["missing_gaps"]} missing in gaps')
+                         f'{c["missing_gaps"]} missing in gaps'
+                         + (', MORE THAN ITS STAMP GRID HOLDS' if over_count(c) else ''))
     return lines
+
+
+def over_count(c: dict) -> bool:
+    """A topic with more messages than its stamp grid holds: two graphs were recorded."""
+    return c['expected'] is not None and c['received'] > c['expected']
+
+
+def over_count_error(m: dict) -> str | None:
+    """The error line for a bag holding more messages than the run produced, or None."""
+    topics = [t for t, c in m['counts'].items() if over_count(c)]
+    if not topics:
+        return None
+    return (f'error: {", ".join(topics)} hold more messages than the run produced: another graph '
+            f'published on the same DDS domain while it was recorded, so the bag mixes two runs '
+            f'(./scripts/run gives each run its own domain unless --domain env is given)')
 
 
 def _mm(v: float | None) -> str:
@@ -79,10 +95,14 @@ def main(argv: list[str] | None = None) -> int:
     try:
         m = analyze(args.bag, out)
     except BagError as exc:
-        print(f'error: {type(exc).__name__}: {exc}', file=sys.stderr)
+        print(f'error: {exc}', file=sys.stderr)
         return 2
     print('\n'.join(summary_lines(m)))
     print(f'wrote {", ".join(m["figures"] + ["metrics.json"])} to {out}')
+    error = over_count_error(m)
+    if error:
+        print(error, file=sys.stderr)
+        return 1
     return 0
 
 

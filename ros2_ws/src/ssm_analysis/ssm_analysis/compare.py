@@ -122,7 +122,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         all_metrics = compare(args.bags, args.out, args.label)
     except BagError as exc:
-        print(f'error: {type(exc).__name__}: {exc}', file=sys.stderr)
+        print(f'error: {exc}', file=sys.stderr)
         return 2
     print(table(all_metrics))
     print(f'wrote compare_fig4.png, compare_fig89.png, compare_metrics.md/.json to {args.out}')

@@ -102,7 +102,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return args.fn(args)
     except BagError as exc:
-        print(f'error: {type(exc).__name__}: {exc}', file=sys.stderr)
+        print(f'error: {exc}', file=sys.stderr)
         return 2
 
 

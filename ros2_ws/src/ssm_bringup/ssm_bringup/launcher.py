@@ -21,6 +21,7 @@ from datetime import datetime
 from pathlib import Path
 from typing import Any
 
+from ssm_bringup import domains
 from ssm_bringup import scenario as scn
 from ssm_bringup.processes import Graph, NodeProcess, node_argv, plant_stats
 from ssm_bringup import graph as graph_desc
@@ -50,6 +51,10 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
                     help='parameter override, repeatable (e.g. controller.kp=0.8)')
     ap.add_argument('--list-scenarios', action='store_true', help='print the bundled scenarios and exit')
     ap.add_argument('--quiet', action='store_true', help='no progress line')
+    ap.add_argument('--domain', default='auto', metavar='auto|env|N',
+                    help='ROS_DOMAIN_ID of the run: auto (default) takes the caller\'s domain when '
+                         'no other ssm-sim graph is on it, else a free one, and prints it; N takes '
+                         'domain N or refuses when it is busy; env takes the caller\'s without a check')
     ap.add_argument('--compose', action='store_true',
                     help='run every node in one process (separate nodes, one executor): faster, '
                          'less isolated; logs in OUT/logs/graph.log')
@@ -58,6 +63,11 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
 
 def build_plan(args: argparse.Namespace) -> dict[str, Any]:
     """Validate everything and decide what to start. Raises LaunchError on bad input."""
+    try:
+        domains.parse_mode(args.domain)  # a bad --domain is refused before anything is made
+        domains.caller_domain(dict(os.environ))
+    except domains.DomainError as exc:
+        raise LaunchError(str(exc)) from exc
     try:
         nodes = graph_desc.select(graph_desc.load_graph(), [] if args.no_record else ['record'])
         path = scn.resolve(args.scenario)
@@ -145,8 +155,9 @@ class Progress:
     """Progress fed by /ssm/vehicle/status (10 Hz): one line updated in place on a terminal,
     a plain line every ``PROGRESS_LOG_PERIOD_S`` otherwise."""
 
-    def __init__(self, quiet: bool) -> None:
+    def __init__(self, quiet: bool, domain: int) -> None:
         self.quiet = quiet
+        self.domain = domain
         self.tty = sys.stderr.isatty()
         self._next_line_s = 0.0
         self._line = self._printed = ''  # the newest progress line, the last one printed
@@ -160,7 +171,7 @@ class Progress:
 
         from ssm_common import named_values, qos
         self._ctx = rclpy.Context()
-        rclpy.init(context=self._ctx)
+        rclpy.init(context=self._ctx, domain_id=self.domain)
         self._node = rclpy.create_node('ssm_launcher', context=self._ctx)
 
         def on_status(msg):
@@ -213,9 +224,33 @@ def composed_process(plan: dict[str, Any], scenario: Path, extra: Path, out: Pat
     return NodeProcess(plant, argv, out / 'logs' / 'graph.log')
 
 
+def take_domain(args: argparse.Namespace, out: Path) -> domains.DomainLease:
+    """The run's own DDS domain (``--domain``), printed unless ``--quiet``."""
+    try:
+        lease = domains.acquire(domains.parse_mode(args.domain), dict(os.environ),
+                                [n.name for n in graph_desc.load_graph()] + ['ssm_launcher'],
+                                {'pid': os.getpid(), 'out': str(out)})
+    except domains.DomainError as exc:
+        raise LaunchError(str(exc)) from exc
+    if lease.note:
+        print(f'note: {lease.note}', file=sys.stderr)
+    if not args.quiet or lease.note:
+        print(f'domain:  {lease.domain} (inspect with ROS_DOMAIN_ID={lease.domain} scripts/topic list)',
+              file=sys.stderr)
+    return lease
+
+
 def run(args: argparse.Namespace) -> int:
     plan = build_plan(args)
     out = prepare_out(args)
+    lease = take_domain(args, out)
+    try:
+        return _run(args, plan, out, lease.domain)
+    finally:
+        lease.release()
+
+
+def _run(args: argparse.Namespace, plan: dict[str, Any], out: Path, domain: int) -> int:
     extra = write_overrides(out, plan)
     scenario = write_scenario_params(out, plan)
     procs = []
@@ -231,11 +266,11 @@ def run(args: argparse.Namespace) -> int:
         stop_signal.append(signum)
 
     old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
-    progress = Progress(args.quiet)
+    progress = Progress(args.quiet, domain)
     t0 = time.monotonic()
     failed = None
     try:
-        g.start(dict(os.environ))
+        g.start({**os.environ, 'ROS_DOMAIN_ID': str(domain)})
         progress.start()
         plant = g.by_name(graph_desc.PLANT)
         while not stop_signal:
@@ -251,7 +286,8 @@ def run(args: argparse.Namespace) -> int:
     wall = time.monotonic() - t0
     stats = plant_stats(g.by_name(graph_desc.PLANT).log_path)
     summary = {'scenario': str(plan['scenario'].path), 'out': str(out), 'wall_time_s': round(wall, 3),
-               'exit_codes': codes, 'argv': sys.argv[1:], 'plant': stats}
+               'ros_domain_id': domain, 'exit_codes': codes, 'argv': sys.argv[1:],
+               'plant': stats}
     try:
         (out / 'run.json').write_text(json.dumps(summary, indent=2))
     except OSError as exc:

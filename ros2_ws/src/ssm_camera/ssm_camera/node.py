@@ -20,7 +20,7 @@ from ssm_camera.core.camera import CameraModel
 from ssm_camera.core.errors import CameraError
 from ssm_camera.core.params import CameraParams
 from ssm_camera.core.render import Renderer
-from ssm_common import odom_cdr, qos, raw_cdr, spin
+from ssm_common import graph_guard, odom_cdr, qos, raw_cdr, spin
 from ssm_common.pairing import StampPairer
 from ssm_common.planar import yaw_from_quaternion
 from ssm_common.ros_params import declare_params, watch_params
@@ -62,6 +62,7 @@ class CameraNode(Node):
         self.create_subscription(Odometry, '/ssm/vehicle/odom', self._on_odom, stream, raw=True)
         self.create_subscription(JointState, '/ssm/vehicle/joint_states', self._on_joints, stream,
                                  raw=True)
+        graph_guard.guard(self, ('/ssm/vehicle/odom', '/ssm/vehicle/joint_states'), stop.fail)
         height, width = self.renderer.shape
         self._image = raw_cdr.ImageWriter(self.params.frame_id, height, width, 'mono8')
         self._info = camera_info(self.model, self.params.frame_id)

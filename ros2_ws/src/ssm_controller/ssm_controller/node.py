@@ -24,7 +24,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import CameraInfo, Image, JointState
 from std_msgs.msg import String
 
-from ssm_common import named_values, qos, raw_cdr, spin
+from ssm_common import graph_guard, named_values, qos, raw_cdr, spin
 from ssm_common.pairing import StampPairer
 from ssm_common.ros_params import declare_params, watch_params
 from ssm_controller.core.errors import ControllerError, ImageError
@@ -90,6 +90,7 @@ class ControllerNode(Node):
         info_qos = qos.latched()
         info_qos.reliability, info_qos.durability = inputs.reliability, inputs.durability
         self.create_subscription(CameraInfo, '/ssm/camera/camera_info', self._on_info, info_qos)
+        graph_guard.guard(self, ('/ssm/camera/image_raw', '/ssm/vehicle/joint_states'), stop.fail)
         self.pub_cmd = self.create_publisher(JointState, '/ssm/controller/command', qos.stream())
         self.pub_log = self.create_publisher(JointState, '/ssm/controller/log', qos.stream())
         self.pub_state = self.create_publisher(String, '/ssm/controller/state', qos.latched())

@@ -22,7 +22,7 @@ from rclpy.context import Context
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
-from ssm_common import odom_cdr, qos, raw_cdr, spin
+from ssm_common import graph_guard, odom_cdr, qos, raw_cdr, spin
 from ssm_common.planar import body_to_course, yaw_from_quaternion
 from ssm_common.ros_params import declare_params
 from ssm_mocap.core import (ExportError, MarkerSample, MocapEmulator, MocapParams,
@@ -38,6 +38,11 @@ PROGRESS_FLUSH_S = 0.02
 #: Accepted states between two progress messages.
 PROGRESS_EVERY = 10
 
+
+
+def _raise_failure(message: str) -> None:
+    """The failure path of a node built without a stop flag (in-process tests)."""
+    raise spin.NodeFailure(message)
 
 class MocapNode(Node):
     """Feeds each odometry message to a :class:`MocapEmulator` and publishes its samples.
@@ -72,6 +77,7 @@ class MocapNode(Node):
         self._progress_pub = self.create_publisher(Clock, PROGRESS_TOPIC, qos.stream(depth=10))
         self._sub = self.create_subscription(Odometry, ODOM_TOPIC, self._on_odom, qos.stream(),
                                              raw=True)  # decoded by odom_cdr: ~40 us less
+        graph_guard.guard(self, (ODOM_TOPIC,), stop.fail if stop else _raise_failure)
         self._last_accepted_ns = -1
         self._reported_ns = -1
         # progress also on a wall-clock timer, so the plant sees the last steps of a run

@@ -19,5 +19,6 @@ recorder:
     max_chunk_age: 0.5
     compression: none
     drain_timeout: 2.0
+    wait_for_publishers: true
     executor: events
     custom_data: ''

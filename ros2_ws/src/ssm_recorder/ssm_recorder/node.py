@@ -7,6 +7,13 @@ progress (rosgraph_msgs/Clock, reliable) on ``progress_topic``: every
 volatile keep-last ``STREAM_DEPTH``; latched topics reliable transient local depth 1.
 Runs under ``ssm_common.spin.run``: SIGINT / SIGTERM stop the spin loop, then ``close()``
 writes the MCAP summary, metadata.yaml and recording_report.json.
+
+No progress is reported until every recorded stream (a topic with a stamp grid) has a
+matched publisher: DDS matches endpoints asynchronously, and under load a subscription
+matched after the plant had run on would miss the frames older than the publisher's
+transient-local history (a 2 s run lost its first 500-700 frames that way). Held back by
+the missing progress, the plant waits at step ``follower_window_steps``, far inside that
+history, so the late match loses nothing.
 """
 from __future__ import annotations
 
@@ -19,12 +26,13 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
-from ssm_common import qos, raw_cdr, spin
+from ssm_common import graph_guard, qos, raw_cdr, spin
 from ssm_common.ros_params import declare_params
 from ssm_bag.errors import BagError, repair_hint
 from ssm_recorder.core import RecorderCore, RecorderParams
 
 FLUSH_TIMER_S = 0.1
+UNMATCHED_LOG_PERIOD_S = 5.0  # how often a recorder still waiting for publishers says so [s]
 DRAIN_IDLE_S = 0.3  # a stop request ends the drain after this long without a message [s]
 
 
@@ -33,6 +41,11 @@ def message_class(msgtype: str) -> type:
     pkg, kind, name = msgtype.split('/')
     return getattr(importlib.import_module(f'{pkg}.{kind}'), name)
 
+
+
+def _raise_failure(message: str) -> None:
+    """The failure path of a node built without a stop flag (in-process tests)."""
+    raise spin.NodeFailure(message)
 
 class RecorderNode(Node):
     """The recorder. ``close()`` finishes the bag (also called by ``main`` on shutdown)."""
@@ -48,17 +61,41 @@ class RecorderNode(Node):
                                                    qos.stream())
         self._progress_msg = raw_cdr.ClockWriter()
         self._draining = False
+        self._unmatched: dict[str, object] = {}  # stream topic -> subscription with no publisher yet
+        self._t_start = time.monotonic()
+        self._next_unmatched_log = self._t_start + UNMATCHED_LOG_PERIOD_S
         for spec in self.core.specs.values():
             profile = qos.latched() if spec.latched else qos.stream()
-            self.create_subscription(message_class(spec.msgtype), spec.name,
-                                     self._callback(spec.name), profile, raw=True)
+            sub = self.create_subscription(message_class(spec.msgtype), spec.name,
+                                           self._callback(spec.name), profile, raw=True)
+            if spec.grid != 'none' and self.params.wait_for_publishers:
+                self._unmatched[spec.name] = sub
+        graph_guard.guard(self, [s.name for s in self.core.specs.values() if s.grid != 'none'],
+                          stop.fail if stop else _raise_failure)
         self.create_timer(FLUSH_TIMER_S, self._tick)
         self.get_logger().info(f'recording {len(self.core.specs)} topics into '
                                f'{self.core.bag_dir}')
 
+    def all_matched(self) -> bool:
+        """Whether every recorded stream has a matched publisher (checked until it has)."""
+        if self._unmatched:
+            for name, sub in list(self._unmatched.items()):
+                if sub.get_publisher_count() > 0:
+                    del self._unmatched[name]
+            if not self._unmatched:
+                self.get_logger().info(f'every recorded stream has a publisher after '
+                                       f'{time.monotonic() - self._t_start:.2f} s')
+            elif time.monotonic() >= self._next_unmatched_log:
+                self._next_unmatched_log += UNMATCHED_LOG_PERIOD_S
+                self.get_logger().info('waiting for a publisher on ' + ', '.join(self._unmatched)
+                                       + ' before reporting progress')
+        return not self._unmatched
+
     def _publish_progress(self, t_ns: int) -> None:
         if self._draining:
             return  # stopping: no more progress, so a lockstep plant stops producing
+        if self._unmatched and not self.all_matched():
+            return  # the flush timer reports it once every stream is matched
         self._progress_pub.publish(self._progress_msg.pack(t_ns))
 
     def _tick(self) -> None:
@@ -69,6 +106,14 @@ class RecorderNode(Node):
             self.core.tick()
         except OSError as exc:
             self._write_failed(exc)
+            return
+        if self._unmatched:
+            if not self.all_matched():
+                return
+            t = self.core.consumed_ns()  # what was held back: report it now
+            if t is not None:
+                self.core.progress_ns = t
+                self._publish_progress(t)
             return
         t = self.core.flush_progress()
         if t is not None:

@@ -25,7 +25,7 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
-from ssm_common import named_values, odom_cdr, qos, raw_cdr, spin
+from ssm_common import graph_guard, named_values, odom_cdr, qos, raw_cdr, spin
 from ssm_common.params import ParameterError
 from ssm_common.ros_params import declare_params, watch_params
 from ssm_vehicle_sim.core.errors import CommandError
@@ -101,6 +101,7 @@ class VehicleSimNode(Node):
         for topic in p.ros.followers:
             self.create_subscription(Clock, topic, self._follower_callback(topic), qos.stream(100),
                                      raw=True)
+        graph_guard.guard(self, (COMMAND_TOPIC, *p.ros.followers), stop.fail)
         self.start_gate = StartGate(p.ros.wait_for_nodes)
         watch_params(self, lambda: self.params, self._refuse_change)
 

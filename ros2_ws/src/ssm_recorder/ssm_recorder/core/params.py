@@ -29,6 +29,10 @@ class RecorderParams:
     drain_timeout: float = param(2.0, 'on SIGINT/SIGTERM keep taking already-delivered messages '
                                  'until the topics are idle for 0.3 s, at most this long',
                                  unit='s', low=0.0, high=30.0)
+    wait_for_publishers: bool = param(True, 'report no lockstep progress until every recorded '
+                                      'stream (a topic with a stamp grid) has a publisher, so a '
+                                      'late DDS match loses nothing; off to record streams that '
+                                      'may never be published')
     executor: str = param('events', 'rclpy executor that runs the subscriptions (events is '
                           'the faster)', choices=('events', 'single_threaded'))
     custom_data: str = param('', 'comma-separated key=value pairs for metadata.yaml '

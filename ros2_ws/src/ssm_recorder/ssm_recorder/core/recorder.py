@@ -156,17 +156,25 @@ class RecorderCore:
         for name, counter in self.gaps.items():
             entry = counter.as_dict()
             entry['type'] = self.specs[name].msgtype
-            exp = None
-            if end is not None and counter.first_ns is not None:
-                exp = expected_count(self.specs[name], counter.first_ns, end)
+            # sim time starts at 0 in every run, so a topic's grid is counted from there (as
+            # scripts/bag check does): frames lost before the first one recorded show
+            exp = head = None
+            if end is not None:
+                exp = expected_count(self.specs[name], 0, end)
+                if exp is not None:
+                    first = counter.first_ns
+                    head = exp if first is None else (
+                        expected_count(self.specs[name], 0, first) - 1 if first > 0 else 0)
             entry['expected_to_last_clock'] = exp
+            entry['missing_at_start'] = head
             entry['stamp_errors'] = self.errors.get(name, 0)
+            entry['ok'] = counter.ok and not head and (exp is None or counter.count <= exp)
             topics[name] = entry
         wall = self._wall() - self._t_open
         total = sum(self.counts.values())
         return {'bag': str(self.bag_dir), 'last_clock_ns': end, 'wall_s': round(wall, 3),
                 'messages': total, 'chunks': self.writer.chunks_flushed,
-                'all_ok': all(c.ok for c in self.gaps.values()), 'topics': topics}
+                'all_ok': all(e['ok'] for e in topics.values()), 'topics': topics}
 
     def close(self) -> str:
         """Finish the bag and write recording_report.json; return the summary text."""
@@ -184,6 +192,8 @@ def summary_text(report: dict) -> str:
     width = max((len(n) for n in report['topics']), default=10)
     for name, e in report['topics'].items():
         flags = []
+        if e.get('missing_at_start'):
+            flags.append(f'{e["missing_at_start"]} missing at the start')
         if e['missing']:
             flags.append(f'{e["missing"]} missing in {e["gaps"]} gaps')
         if e['out_of_order']:
@@ -192,7 +202,8 @@ def summary_text(report: dict) -> str:
             flags.append(f'{e["off_grid"]} off grid')
         exp = e['expected_to_last_clock']
         if exp is not None and exp != e['count']:
-            flags.append(f'expected {exp}')
+            flags.append(f'expected {exp}' + (' (more than the grid holds: another graph on '
+                                              'this DDS domain?)' if e['count'] > exp else ''))
         lines.append(f'  {name:<{width}} {e["count"]:>8}  {_sec(e["first_ns"])} .. '
                      f'{_sec(e["last_ns"])}  {"; ".join(flags) or "no gaps"}')
     return '\n'.join(lines)
