@@ -70,11 +70,16 @@ def test_a_wildcard_section_loses_to_node_sections_and_to_the_command_line(tmp_p
     # review: rcl applies a /** section after the node sections of earlier files, so passed
     # as it is, /** beat the scenario's own camera section and the launcher's overrides
     sc = tmp_path / 'wild.yaml'
-    sc.write_text('/**:\n  ros__parameters:\n    seed: 3\n    course: {radius: 0.6}\n'
-                  'camera:\n  ros__parameters:\n    course: {radius: 0.7}\n'
+    sc.write_text('/**:\n  ros__parameters:\n    seed: 3\n    noise_sigma: 0.0001\n'
+                  '    course: {radius: 0.6}\n'
+                  'camera:\n  ros__parameters:\n    noise_sigma: 2.0\n'
                   'vehicle_sim:\n  ros__parameters:\n    sim: {laps: 1}\n')
     _check_plan(tmp_path / 'a', ['--scenario', str(sc), '--seed', '5'],
-                {('camera', 'seed'): 5, ('mocap', 'seed'): 5, ('camera', 'course.radius'): 0.7,
+                {('camera', 'seed'): 5, ('mocap', 'seed'): 5, ('camera', 'noise_sigma'): 2.0,
+                 ('mocap', 'noise_sigma'): 0.0001, ('camera', 'course.radius'): 0.6,
                  ('vehicle_sim', 'course.radius'): 0.6})
+    # a shared fact from the command line reaches every node over the scenario's /**
+    _check_plan(tmp_path / 'c', ['--scenario', str(sc), '--param', 'course.radius=0.65'],
+                {('camera', 'course.radius'): 0.65, ('vehicle_sim', 'course.radius'): 0.65})
     _check_plan(tmp_path / 'b', ['--scenario', str(sc), '--param', 'camera.seed=9'],
                 {('camera', 'seed'): 9, ('mocap', 'seed'): 3})

@@ -47,7 +47,7 @@ def test_a_realtime_run_that_fell_behind_is_flagged_with_its_figures():
 
 
 def test_progress_to_a_log_file_is_a_plain_line_every_5_s(capsys):
-    p = launcher.Progress(quiet=False)
+    p = launcher.Progress(quiet=False, domain=0)
     assert not p.tty  # pytest's captured stderr is no terminal
     p._node = object()  # noqa: SLF001 - no ROS here: feed the status by hand
     p._ex = type('Ex', (), {'spin_once': lambda self, timeout_sec: None})()  # noqa: SLF001

@@ -19,7 +19,7 @@ YAML = Path(__file__).resolve().parents[3] / 'ros2_ws/src/ssm_camera/config/came
     ({'course.tape_gaps': [0.3, 0.2]}, 'course'),
     ({'image_size': 64}, 'image_size'),
     ({'focal_px': float('nan')}, 'focal_px'),
-    ({'height': 0.0}, 'height'),
+    ({'camera_height': 0.0}, 'camera_height'),
 ])
 def test_bad_values_are_refused_naming_the_parameter(values, name):
     with pytest.raises(ParameterError) as info:
@@ -36,8 +36,8 @@ def test_default_optics_meet_the_design_targets():
     p = CameraParams()
     m = CameraModel(p)
     d = m.describe()
-    assert math.tan(m.tilt) == pytest.approx(p.height / p.look_ahead)
-    tape_px = p.focal_px * 0.02 / math.hypot(p.height, p.look_ahead)
+    assert math.tan(m.tilt) == pytest.approx(p.camera_height / p.look_ahead)
+    tape_px = p.focal_px * 0.02 / math.hypot(p.camera_height, p.look_ahead)
     assert 10.0 <= tape_px <= 25.0                         # tape 10..25 px on the centre row
     assert d['centre_row_bearing_half_range_deg'] > 20.0   # curve entry: arm lag + 13 deg chord
     assert d['top_row_below_horizon_deg'] > 3.0            # whole image on the floor

@@ -11,7 +11,7 @@ from ssm_camera.core.errors import CameraError, InvalidPointsError, InvalidPoseE
 from ssm_camera.core.params import CameraParams
 
 P = CameraParams()
-H, L, F, LF = P.height, P.look_ahead, P.focal_px, P.arm_offset
+H, L, F, LF = P.camera_height, P.look_ahead, P.focal_px, P.vehicle.l_f
 C = 63.5
 POSES = [(-0.3, -0.5, 0.0, 0.0), (0.4, 0.1, 1.2, -0.3), (-1.0, 0.2, -2.5, 0.45), (0.0, 0.0, math.pi, 0.0)]
 
@@ -125,7 +125,7 @@ def test_footprints_from_ray_geometry():
 
 
 def test_rays_above_the_horizon_are_not_valid():
-    wide = CameraParams(height=0.03, look_ahead=0.5, focal_px=60.0)  # tilt 3.4 deg, half FOV 47 deg
+    wide = CameraParams(camera_height=0.03, look_ahead=0.5, focal_px=60.0)  # tilt 3.4 deg, half FOV 47 deg
     rays = CameraModel(wide).ground_rays
     assert not rays.valid[0].any() and rays.valid[-1].all()
     assert np.all(rays.x[~rays.valid] == 0.0) and np.isinf(rays.range[~rays.valid]).all()

@@ -14,7 +14,7 @@ from ssm_camera.core.render import Renderer
 from ssm_vehicle_sim.core.course import Course
 
 P = CameraParams()
-H, L, F = P.height, P.look_ahead, P.focal_px
+H, L, F = P.camera_height, P.look_ahead, P.focal_px
 D = math.hypot(H, L)
 C = 63.5
 BG, FG = P.background_level, P.tape_level
@@ -48,7 +48,7 @@ def test_centred_on_the_straight_a_vertical_stripe_at_the_centre_column():
     assert w == pytest.approx(F * 0.02 / D, abs=0.05)  # 11.76 px
     # vertical: every row that sees the straight has its stripe centred on column 63.5
     rays = CameraModel(P).ground_rays
-    pan_x = ON_STRAIGHT[0] + P.arm_offset
+    pan_x = ON_STRAIGHT[0] + P.vehicle.l_f
     on_straight = pan_x + rays.x[:, 64] < Course().right_centre_x - 0.01
     rows = np.flatnonzero(on_straight & (cover(img).sum(axis=1) > 0.5))
     assert rows.size >= 90
@@ -84,7 +84,7 @@ def test_renderer_distance_matches_course_signed_distance():
     model = CameraModel(P)
     r = Renderer(course, model)
     px, py, heading = course.pose_at(1.2)      # front axle on the tape in the right curve
-    pose_t = (px - P.arm_offset * math.cos(heading), py - P.arm_offset * math.sin(heading), heading,
+    pose_t = (px - P.vehicle.l_f * math.cos(heading), py - P.vehicle.l_f * math.sin(heading), heading,
               math.asin(L / (2 * course.radius)))
     img = r.render(*pose_t)
     rays = model.ground_rays
@@ -108,7 +108,7 @@ def test_gaps_render_no_tape():
     a = Renderer(plain, model).render(*ON_STRAIGHT, 0.0)
     b = Renderer(gapped, model).render(*ON_STRAIGHT, 0.0)
     rays = model.ground_rays
-    s = plain.progress(ON_STRAIGHT[0] + P.arm_offset + rays.x.astype(float),
+    s = plain.progress(ON_STRAIGHT[0] + P.vehicle.l_f + rays.x.astype(float),
                        ON_STRAIGHT[1] + rays.y.astype(float))
     inside = (s >= gap[0]) & (s < gap[1])
     assert (a[inside] > BG).sum() > 100        # tape was there ...
@@ -123,7 +123,7 @@ def test_whole_visible_tape_covered_gives_an_empty_frame():
 
 
 def test_rows_above_the_horizon_show_the_floor_level():
-    wide = CameraParams(height=0.03, look_ahead=0.5, focal_px=60.0)
+    wide = CameraParams(camera_height=0.03, look_ahead=0.5, focal_px=60.0)
     model = CameraModel(wide)
     img = Renderer(Course(), model).render(*ON_STRAIGHT, 0.0)
     sky = ~model.ground_rays.valid
@@ -182,7 +182,7 @@ def test_gaps_match_a_per_pixel_progress_test_around_the_lap():
     hidden_any = False
     for s in np.linspace(0.0, plain.lap_length, 24, endpoint=False):
         x, y, h = plain.pose_at(s)
-        pose_t = (x - P.arm_offset * math.cos(h), y - P.arm_offset * math.sin(h), h, 0.15)
+        pose_t = (x - P.vehicle.l_f * math.cos(h), y - P.vehicle.l_f * math.sin(h), h, 0.15)
         a, b = r_plain.render(*pose_t), r_gap.render(*pose_t)
         pose = model.pose_from(*pose_t)
         c, sn = math.cos(pose.heading), math.sin(pose.heading)

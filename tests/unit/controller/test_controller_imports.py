@@ -1,4 +1,4 @@
-"""The controller core depends on numpy, OpenCV and ssm_common.params only: nothing simulated."""
+"""The controller core depends on numpy, OpenCV and ssm_common.params and .facts only: nothing simulated."""
 from __future__ import annotations
 
 import ast
@@ -10,7 +10,7 @@ import ssm_controller.core as core
 
 CORE = Path(core.__file__).resolve().parent
 ALLOWED_TOP = {'numpy', 'cv2', 'ssm_controller', '__future__'}
-ALLOWED_MODULES = {'ssm_common.params'}
+ALLOWED_MODULES = {'ssm_common.params', 'ssm_common.facts'}
 
 
 def _imports(path: Path) -> set[str]:

@@ -16,7 +16,7 @@ YAML = Path(__file__).resolve().parents[3] / 'ros2_ws/src/ssm_controller/config/
 def test_mounting_and_fallback_intrinsics_equal_the_camera_defaults():
     p, cam = ControllerParams(), CameraParams()
     k = CameraModel(cam).intrinsics
-    assert (p.camera_height, p.look_ahead) == (cam.height, cam.look_ahead)
+    assert (p.camera_height, p.look_ahead) == (cam.camera_height, cam.look_ahead)
     assert (p.focal_px, p.cx, p.cy) == (k.fx, k.cx, k.cy)
     assert (p.image_width, p.image_height) == (k.width, k.height)
 

@@ -29,8 +29,8 @@ def markers_of(state: State, params: MocapParams) -> np.ndarray:
     """Exact marker positions (2, 3) [m] of a CG state (front, rear)."""
     x, y, theta = state[:3]
     c, s = math.cos(theta), math.sin(theta)
-    return np.array([[x + params.front_offset * c, y + params.front_offset * s, params.marker_height],
-                     [x - params.rear_offset * c, y - params.rear_offset * s, params.marker_height]])
+    return np.array([[x + params.vehicle.l_f * c, y + params.vehicle.l_f * s, params.marker_height],
+                     [x - params.vehicle.l_r * c, y - params.vehicle.l_r * s, params.marker_height]])
 
 
 def quiet(params: MocapParams | None = None, **changes: object) -> MocapParams:

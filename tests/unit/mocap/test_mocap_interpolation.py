@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from mocap_motion import RADIUS, SPEED, circle_run, circle_state, markers_of, quiet, run, truth_at
+from ssm_common.facts import Axles
 from ssm_mocap.core import MocapEmulator, MocapParams
 from ssm_mocap.core.emulator import hermite, marker_kinematics
 
@@ -45,7 +46,7 @@ def test_circle_at_2_m_s_is_reproduced_far_below_the_bound():
     samples = circle_run(params, 3001)                        # 3 s: more than 3 laps of the circle
     error = np.abs(np.array([s.truth for s in samples]) - truth_at(samples, params))
     omega = SPEED / RADIUS
-    arm = math.hypot(RADIUS, params.rear_offset)              # the rear marker's radius
+    arm = math.hypot(RADIUS, params.vehicle.l_r)              # the rear marker's radius
     bound = H**4 / 384 * arm * omega**4                       # 3.6e-13 m
     linear = H**2 / 8 * arm * omega**2                        # 1.1e-6 m
     assert bound < 1e-12 and linear > 1e-6
@@ -68,7 +69,7 @@ def _corner_state(t: float, tau: float = 0.0122) -> tuple[float, ...]:
 def test_acceleration_jump_stays_within_h2_over_16():
     # Markers at the CG: the acceleration jumps from 0 to v**2 / R = 8 m/s**2 at tau, while
     # the velocity stays continuous (a yaw rate step would move offset markers abruptly).
-    params = quiet(MocapParams(front_offset=0.0, rear_offset=0.0))
+    params = quiet(MocapParams(vehicle=Axles(l_f=0.0, l_r=0.0)))
     samples = run(MocapEmulator(params), (k * 1_000_000 for k in range(40)), _corner_state)
     truth = np.array([markers_of(_corner_state(s.n / 240), params) for s in samples])
     error = np.abs(np.array([s.truth for s in samples]) - truth).max()

@@ -16,7 +16,7 @@ def test_defaults_model_the_proreflex():
     assert p.sample_rate == 240
     assert p.noise_limit == pytest.approx(0.2e-3)
     assert p.noise_limit / p.noise_sigma == pytest.approx(3.0, rel=1e-3)
-    assert (p.front_offset, p.rear_offset) == (0.075, 0.15)
+    assert (p.vehicle.l_f, p.vehicle.l_r) == (0.075, 0.15)
 
 
 @pytest.mark.parametrize('values, name', [

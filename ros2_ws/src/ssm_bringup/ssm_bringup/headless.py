@@ -53,22 +53,9 @@ def resolve_params(scenario: str = 'high_speed', *, duration: float | None = Non
     """``{node: params dataclass}`` exactly as ``./scripts/run`` would hand them to the nodes."""
     nodes = graph_desc.select(graph_desc.load_graph(), ['record'])
     sc = scn.load(scn.resolve(scenario))
-    names = [n.name for n in nodes]
-    overrides: dict[str, dict[str, Any]] = {n: {} for n in names}
-    for text in params:
-        node, pname, value = scn.parse_override(text, names)
-        overrides[node][pname] = value
-    plant = overrides[graph_desc.PLANT]
-    if duration is not None:
-        plant['sim.duration'], plant['sim.laps'] = duration, 0
-    if laps is not None:
-        plant['sim.laps'], plant['sim.duration'] = laps, 0.0
-    if seed is not None:
-        for spec in nodes:
-            if 'seed' in {p.name for p in scn.iter_params(scn.params_class(spec))}:
-                overrides[spec.name]['seed'] = seed
-    plant.update(graph_desc.plant_wiring(nodes))
-    return scn.check(sc, nodes, overrides)
+    overrides = scn.run_overrides(nodes, params, duration=duration, laps=laps, seed=seed)
+    overrides[graph_desc.PLANT].update(graph_desc.plant_wiring(nodes))
+    return scn.check(sc, nodes, overrides, scn.node_defaults(nodes))
 
 
 @dataclass

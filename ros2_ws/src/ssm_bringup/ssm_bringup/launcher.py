@@ -10,6 +10,7 @@ started), 130 / 143 stopped by SIGINT / SIGTERM (the bag is closed and complete 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import shutil
@@ -72,32 +73,27 @@ def build_plan(args: argparse.Namespace) -> dict[str, Any]:
         nodes = graph_desc.select(graph_desc.load_graph(), [] if args.no_record else ['record'])
         path = scn.resolve(args.scenario)
         scenario = scn.load(path)
-        names = [n.name for n in nodes]
-        overrides: dict[str, dict[str, Any]] = {n: {} for n in names}
-        for text in args.param:
-            node, pname, value = scn.parse_override(text, names)
-            overrides[node][pname] = value
+        shared = scn.shared_facts(nodes)
+        overrides = scn.run_overrides(nodes, args.param, duration=args.duration, laps=args.laps,
+                                      seed=args.seed)
         plant = overrides[graph_desc.PLANT]
-        if args.duration is not None:
-            plant['sim.duration'], plant['sim.laps'] = args.duration, 0
-        if args.laps is not None:
-            plant['sim.laps'], plant['sim.duration'] = args.laps, 0.0
         if args.realtime:
             plant['sim.clock_mode'] = 'realtime'
-        if args.seed is not None:
-            for spec in nodes:
-                if 'seed' in {p.name for p in scn.iter_params(scn.params_class(spec))}:
-                    overrides[spec.name]['seed'] = args.seed
         plant.update(graph_desc.plant_wiring(nodes))
-        resolved = scn.check(scenario, nodes, overrides)
+        resolved = scn.check(scenario, nodes, overrides, scn.node_defaults(nodes))
     except (scn.ScenarioError, graph_desc.GraphError) as exc:
         raise LaunchError(str(exc)) from exc
+    if 'recorder' in resolved:  # the facts the analysis needs travel in the bag
+        custom = recorded_facts(resolved)
+        overrides['recorder']['custom_data'] = custom
+        resolved['recorder'] = dataclasses.replace(resolved['recorder'], custom_data=custom)
     sim = resolved[graph_desc.PLANT].sim
     if not args.no_record and sim.duration <= 0 and sim.laps <= 0:
         zero = ' (--duration 0 and --laps 0 mean "no end")' if (
             args.duration == 0 or args.laps == 0) else ' (or set sim.duration / sim.laps in the scenario)'
         raise LaunchError(f'a recorded run needs an end: give --duration SECONDS > 0 or --laps N > 0{zero}')
-    return {'nodes': nodes, 'scenario': scenario, 'overrides': overrides, 'resolved': resolved}
+    return {'nodes': nodes, 'scenario': scenario, 'overrides': overrides, 'resolved': resolved,
+            'shared': shared}
 
 
 def prepare_out(args: argparse.Namespace) -> Path:
@@ -134,9 +130,31 @@ def write_overrides(out: Path, plan: dict[str, Any]) -> Path:
     Given last on every node's command line, so its values win over the defaults and the
     scenario.
     """
-    values = {node: ({**flat, 'output_dir': str(out / 'bag')} if node == 'recorder' else flat)
-              for node, flat in plan['overrides'].items()}
+    shared = plan['overrides'].get(scn.WILDCARD, {})
+    values = {}
+    for node, flat in plan['overrides'].items():
+        if node == scn.WILDCARD:
+            continue
+        # a shared fact goes to every node that declares it, in that node's own section
+        mine = {k: v for k, v in shared.items() if node in plan['shared'][k]}
+        values[node] = {**mine, **flat}
+    if 'recorder' in values:
+        values['recorder'] = {**values['recorder'], 'output_dir': str(out / 'bag')}
     return graph_desc.write_params_file(out / 'launch_overrides.yaml', values)
+
+
+def recorded_facts(resolved: dict[str, Any]) -> str:
+    """The recorder's ``custom_data``: the user's pairs, then the shared facts the analysis
+    needs (course, axle positions as ``l_f``/``l_r``), so it draws the run's own course."""
+    from ssm_common.params import flatten
+    pairs = dict(resolved['recorder'].custom_dict())
+    plant = flatten(resolved[graph_desc.PLANT])
+    for name in ('course.straight_length', 'course.radius', 'course.start_x', 'course.start_y',
+                 'course.tape_width'):
+        pairs.setdefault(name, repr(plant[name]))
+    pairs.setdefault('l_f', repr(plant['vehicle.l_f']))
+    pairs.setdefault('l_r', repr(plant['vehicle.l_r']))
+    return ','.join(f'{k}={v}' for k, v in pairs.items())
 
 
 def write_scenario_params(out: Path, plan: dict[str, Any]) -> Path:

@@ -5,6 +5,12 @@ A scenario is an ordinary ROS 2 parameter file (``node_name: ros__parameters: {.
 launcher checks it against each node's parameter dataclass: malformed YAML, an unknown node
 or parameter, a wrong type, NaN, inf or an out-of-range value is reported with the file and
 line, and nothing is started.
+
+Shared facts (parameters declared with ``shared=True``: the course, the camera's mounting,
+the axle positions; see ``ssm_common.facts``) have one value for every node that declares
+them. A scenario sets them under ``/**``, an override names them without a node
+(``--param course.radius=0.6``); a node section or a node-prefixed override of one is
+refused with the name to use, and a plan in which two nodes would still disagree is refused.
 """
 from __future__ import annotations
 
@@ -17,7 +23,7 @@ from typing import Any, Iterable, Mapping
 import yaml
 
 from ssm_common.params import ParameterError, flatten, from_flat, iter_params
-from ssm_bringup.graph import NodeSpec, share_dir
+from ssm_bringup.graph import PLANT, NodeSpec, param_files, scenario_per_node, share_dir
 
 WILDCARD = '/**'
 
@@ -112,15 +118,61 @@ def params_class(spec: NodeSpec) -> type:
     return getattr(importlib.import_module(module), cls)
 
 
+def shared_facts(nodes: Iterable[NodeSpec]) -> dict[str, list[str]]:
+    """Shared fact name -> the nodes that declare it, in graph order."""
+    out: dict[str, list[str]] = {}
+    for spec in nodes:
+        for p in iter_params(params_class(spec)):
+            if p.spec.shared:
+                out.setdefault(p.name, []).append(spec.name)
+    return out
+
+
+def _refuse_per_node(where: str, node: str, name: str, shared: Mapping[str, list[str]]) -> None:
+    if name in shared:
+        raise ScenarioError(f'{where}{node}.{name} is a fact shared by {", ".join(shared[name])}: '
+                            f'set it once for all of them, as {name} under /** in a scenario or '
+                            f'--param {name}=VALUE (no node prefix)')
+
+
+def node_defaults(nodes: Iterable[NodeSpec]) -> dict[str, dict[str, Any]]:
+    """Each node's own default parameter files (``config/<node>.yaml``), flat, as the node
+    reads them first: an edited default file is what the node gets, so it is checked too."""
+    out: dict[str, dict[str, Any]] = {}
+    for spec in nodes:
+        flat: dict[str, Any] = {}
+        for path in param_files(spec):
+            flat.update(scenario_per_node(path, [spec.name])[spec.name])
+        out[spec.name] = flat
+    return out
+
+
 def check(scenario: Scenario, nodes: Iterable[NodeSpec],
-          overrides: Mapping[str, Mapping[str, Any]] | None = None) -> dict[str, Any]:
+          overrides: Mapping[str, Mapping[str, Any]] | None = None,
+          defaults: Mapping[str, Mapping[str, Any]] | None = None) -> dict[str, Any]:
     """Validate the scenario (plus ``--param`` overrides) for every node.
 
+    ``overrides`` maps a node name, or ``/**`` for shared facts, to ``{dotted name: value}``;
+    ``defaults`` the nodes' own default files (``node_defaults``), applied first.
     Returns ``{node name: parameter dataclass instance}`` with defaults, scenario and
     overrides applied, exactly as the nodes will see them.
     """
     nodes = list(nodes)
     by_name = {n.name: n for n in nodes}
+    shared = shared_facts(nodes)
+    overrides = overrides or {}
+    for name in overrides.get(WILDCARD, {}):
+        if name not in shared:
+            raise ScenarioError(f'--param {name}: not a shared fact{_did_you_mean(name, shared)}; '
+                                f'shared facts are {", ".join(sorted(shared))}, other parameters '
+                                f'take a node prefix (NODE.{name})')
+    for section, flat in scenario.sections.items():
+        for name in flat if section != WILDCARD else ():
+            _refuse_per_node(f'{scenario.path}:{scenario.lines.get((section, name), 1)}: ',
+                             section, name, shared)
+    for node, flat in overrides.items():
+        for name in flat if node != WILDCARD else ():
+            _refuse_per_node('--param ', node, name, shared)
     for section in scenario.sections:
         if section != WILDCARD and section not in by_name:
             line = min(v for (s, _), v in scenario.lines.items() if s == section) if any(
@@ -128,11 +180,11 @@ def check(scenario: Scenario, nodes: Iterable[NodeSpec],
             raise ScenarioError(f'{scenario.path}:{line}: unknown node {section!r}; nodes are '
                                 f'{", ".join(by_name)} (or /** for all)')
     result = {}
-    overrides = overrides or {}
     for spec in nodes:
         cls = params_class(spec)
         known = {p.name for p in iter_params(cls)}
-        values: dict[str, Any] = {}
+        values: dict[str, Any] = {k: v for k, v in (defaults or {}).get(spec.name, {}).items()
+                                  if k in known}
         for name, value in scenario.sections.get(WILDCARD, {}).items():
             if name in known:
                 values[name] = value
@@ -143,6 +195,9 @@ def check(scenario: Scenario, nodes: Iterable[NodeSpec],
                                     f'{spec.name}{_did_you_mean(name, known)}; see the README '
                                     f'parameter table for {spec.name}')
             values[name] = value
+        for name, value in overrides.get(WILDCARD, {}).items():
+            if name in known:
+                values[name] = value
         for name, value in overrides.get(spec.name, {}).items():
             if name not in known:
                 raise ScenarioError(f'--param {spec.name}.{name}: unknown parameter'
@@ -161,6 +216,13 @@ def check(scenario: Scenario, nodes: Iterable[NodeSpec],
                     line = scenario.lines.get((WILDCARD, name), 1)
                     raise ScenarioError(f'{scenario.path}:{line}: /** parameter {name!r} is not a '
                                         f'parameter of any node')
+    for name, owners in shared.items():
+        seen = {node: flatten(result[node]).get(name) for node in owners}
+        if len({repr(v) for v in seen.values()}) > 1:
+            raise ScenarioError(f'{name} is one fact but the nodes would get different values '
+                                f'({", ".join(f"{n}: {v!r}" for n, v in seen.items())}; their '
+                                f'default files config/<node>.yaml disagree); make the defaults '
+                                f'agree, or set it once under /** or with --param {name}=VALUE')
     return result
 
 
@@ -182,20 +244,58 @@ def _locate(scenario: Scenario, section: str, message: str,
     return ''
 
 
-def parse_override(text: str, node_names: Iterable[str]) -> tuple[str, str, Any]:
-    """Split ``NODE.NAME=VALUE`` (VALUE in YAML syntax) into its parts."""
-    names = list(node_names)
+def parse_override(text: str, node_names: Iterable[str],
+                   shared: Iterable[str] = ()) -> tuple[str, str, Any]:
+    """Split ``NODE.NAME=VALUE`` (VALUE in YAML syntax) into its parts.
+
+    A shared fact is given without a node (``course.radius=0.6``, or ``/**.course.radius``)
+    and comes back with the node ``/**``.
+    """
+    names, shared = list(node_names), set(shared)
     lhs, sep, rhs = text.partition('=')
+    if lhs.startswith(WILDCARD + '.'):
+        lhs = lhs[len(WILDCARD) + 1:]
+        if lhs not in shared:
+            raise ScenarioError(f'--param {text!r}: {lhs!r} is not a shared fact; shared facts are '
+                                f'{", ".join(sorted(shared))}')
     node, dot, pname = lhs.partition('.')
-    if not sep or not dot or not pname:
-        raise ScenarioError(f'--param {text!r}: expected NODE.NAME=VALUE, e.g. controller.kp=0.8')
-    if node not in names:
-        raise ScenarioError(f'--param {text!r}: unknown node {node!r}; nodes are {", ".join(names)}')
+    if sep and lhs in shared and node not in names:
+        node, pname = WILDCARD, lhs
+    elif not sep or not dot or not pname:
+        raise ScenarioError(f'--param {text!r}: expected NODE.NAME=VALUE (e.g. controller.kp=0.8) '
+                            f'or SHARED_FACT=VALUE (e.g. course.radius=0.6)')
+    elif node not in names:
+        raise ScenarioError(f'--param {text!r}: unknown node {node!r}; nodes are {", ".join(names)}'
+                            f', or a shared fact without a node: {", ".join(sorted(shared))}')
     try:
         value = yaml.safe_load(rhs)
     except yaml.YAMLError as exc:
         raise ScenarioError(f'--param {text!r}: value is not valid YAML: {exc}') from exc
     return node, pname, value
+
+
+def run_overrides(nodes: Iterable[NodeSpec], params: Iterable[str], *, duration: float | None = None,
+                  laps: int | None = None, seed: int | None = None) -> dict[str, dict[str, Any]]:
+    """The overrides of a run: ``--param`` texts, then the run options (``--duration`` or
+    ``--laps`` on the plant, ``--seed`` on every node that has a seed); ``/**`` holds the
+    shared facts. Used by the launcher and the headless loop alike."""
+    nodes = list(nodes)
+    names = [n.name for n in nodes]
+    overrides: dict[str, dict[str, Any]] = {n: {} for n in names + [WILDCARD]}
+    shared = shared_facts(nodes)
+    for text in params:
+        node, pname, value = parse_override(text, names, shared)
+        overrides[node][pname] = value
+    plant = overrides[PLANT]
+    if duration is not None:
+        plant['sim.duration'], plant['sim.laps'] = duration, 0
+    if laps is not None:
+        plant['sim.laps'], plant['sim.duration'] = laps, 0.0
+    if seed is not None:
+        for spec in nodes:
+            if 'seed' in {p.name for p in iter_params(params_class(spec))}:
+                overrides[spec.name]['seed'] = seed
+    return overrides
 
 
 def as_ros_overrides(values: Any, defaults: Any) -> dict[str, Any]:

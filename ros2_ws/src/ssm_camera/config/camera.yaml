@@ -3,11 +3,10 @@
 # docs/CAMERA_AND_CONTROL.md. Nested maps give dotted names (course.radius).
 camera:
   ros__parameters:
-    height: 0.12            # optical centre above the floor [m]
+    camera_height: 0.12     # optical centre above the floor [m] (shared with the controller)
     look_ahead: 0.225       # optical axis meets the floor this far along the arm (L) [m]; tilt = atan(h/L) = 28.07 deg
     focal_px: 150.0         # focal length [px] (8.7 mm at 57.8 um pixel pitch); tape 11.8 px wide on the centre row
     image_size: 128         # sensor width = height [px], fixed
-    arm_offset: 0.075       # CG to the pan axis at the front axle (l_f) [m]
     background_level: 20    # black floor [DN]
     tape_level: 230         # white tape [DN]
     gain: 1.0               # sensor gain (1 = off)
@@ -15,7 +14,9 @@ camera:
     blur_sigma: 0.0         # Gaussian optical blur [px] (0 = off)
     seed: 0                 # noise seed: default_rng((seed, frame stamp ns))
     frame_id: 'camera_optical'   # REP-103 optical frame of image_raw and camera_info
-    course:                 # the plant's course group; scenarios set it once under /** for both nodes
+    vehicle:
+      l_f: 0.075            # CG to the front axle, the pan axis [m] (shared)
+    course:                 # the plant's course group, shared: scenarios set it once under /** for every node
       straight_length: 0.7  # [m]
       radius: 0.5           # [m]
       start_x: -0.5         # [m]

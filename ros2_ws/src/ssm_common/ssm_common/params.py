@@ -36,6 +36,9 @@ class ParamSpec:
         high: largest allowed value (numbers only), inclusive.
         choices: allowed values (strings only).
         dynamic: whether the node accepts a change while it runs.
+        shared: a physical fact that several nodes declare under the same name (course,
+            vehicle geometry, camera mounting): set once for all of them (``/**`` in a
+            scenario, ``--param NAME=V`` without a node), never per node (``ssm_common.facts``).
     """
 
     description: str
@@ -44,12 +47,14 @@ class ParamSpec:
     high: float | None = None
     choices: tuple[str, ...] = ()
     dynamic: bool = False
+    shared: bool = False
 
 
 def param(default: Any, description: str, *, unit: str = '-', low: float | None = None,
-          high: float | None = None, choices: Sequence[str] = (), dynamic: bool = False) -> Any:
+          high: float | None = None, choices: Sequence[str] = (), dynamic: bool = False,
+          shared: bool = False) -> Any:
     """Declare a dataclass field as a ROS parameter (see module docstring)."""
-    spec = ParamSpec(description, unit, low, high, tuple(choices), dynamic)
+    spec = ParamSpec(description, unit, low, high, tuple(choices), dynamic, shared)
     if isinstance(default, (list, tuple)):
         value = tuple(default)
         return field(default_factory=lambda: value, metadata={'ssm': spec})
@@ -214,7 +219,8 @@ def spec_table(cls: type) -> list[tuple[str, str, str, str, str]]:
         else:
             rng = ''
         rows.append((p.name, repr(p.default) if isinstance(p.default, str) else str(p.default),
-                     rng, s.unit, s.description + (' (dynamic)' if s.dynamic else '')))
+                     rng, s.unit, s.description + (' (dynamic)' if s.dynamic else '')
+                     + (' (shared: set once for every node)' if s.shared else '')))
     return rows
 
 def nested(flat: dict[str, object]) -> dict[str, object]:

@@ -3,8 +3,6 @@
 mocap:
   ros__parameters:
     sample_rate: 240              # [Hz] sample n at n / sample_rate s of sim time
-    front_offset: 0.075           # front marker (front axle centre) ahead of the CG, l_f
-    rear_offset: 0.15             # rear marker (rear axle centre) behind the CG, l_r
     marker_height: 0.05           # marker height above the course plane
     noise_sigma: 6.667e-05        # Gaussian measuring error per axis (0.06667 mm) ...
     noise_limit: 0.0002           # ... truncated to +-0.2 mm (3 sigma)
@@ -15,3 +13,6 @@ mocap:
     volume_max: [1.3, 1.1, 1.0]     # capture volume, upper corner
     export_path: ''               # ProReflex-like TSV written during the run ('' = none)
     executor: events              # rclpy executor: events (less CPU) or single_threaded
+    vehicle:                      # markers at the axle centres (shared with the plant)
+      l_f: 0.075                  # front marker ahead of the CG
+      l_r: 0.15                   # rear marker behind the CG

@@ -84,7 +84,7 @@ class MocapNode(Node):
         self.create_timer(PROGRESS_FLUSH_S, self._flush_progress)
         self.get_logger().info(
             f'ProReflex emulation at {self.params.sample_rate} Hz, markers front '
-            f'+{self.params.front_offset} m / rear -{self.params.rear_offset} m, error sigma '
+            f'+{self.params.vehicle.l_f} m / rear -{self.params.vehicle.l_r} m, error sigma '
             f'{self.params.noise_sigma * 1e3:.4f} mm within +-{self.params.noise_limit * 1e3:.3f} mm, '
             f'seed {self.params.seed}, export {self.params.export_path or "off"}')
 

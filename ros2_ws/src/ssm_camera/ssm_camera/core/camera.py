@@ -127,12 +127,12 @@ class CameraModel:
         n = params.image_size
         c = (n - 1) / 2.0
         self.intrinsics = Intrinsics(params.focal_px, params.focal_px, c, c, n, n)
-        self.height = params.height
+        self.height = params.camera_height
         self.look_ahead = params.look_ahead
-        self.arm_offset = params.arm_offset
-        self.tilt = math.atan2(params.height, params.look_ahead)
+        self.arm_offset = params.vehicle.l_f
+        self.tilt = math.atan2(params.camera_height, params.look_ahead)
         """Downward tilt of the optical axis below the horizontal [rad]."""
-        self.axis_distance = math.hypot(params.height, params.look_ahead)
+        self.axis_distance = math.hypot(params.camera_height, params.look_ahead)
         """Distance from the optical centre to the sensor point on the floor, D [m]."""
         st, ct = math.sin(self.tilt), math.cos(self.tilt)
         # body <- optical: columns are optical x (right), y (down), z (forward) in the body frame

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from ssm_common import facts
 from ssm_common.params import ParameterError, param
 from ssm_vehicle_sim.core.params import CourseParams
 
@@ -25,16 +26,11 @@ class CameraParams:
     file sets the course, tape gaps included, once under ``/**`` for plant and camera.
     """
 
-    height: float = param(0.12, 'height of the optical centre above the floor', unit='m',
-                          low=0.02, high=1.0)
-    look_ahead: float = param(0.225, 'distance along the arm from the pan axis to where the optical '
-                              'axis meets the floor (arm length L)', unit='m', low=0.05, high=2.0)
-    focal_px: float = param(150.0, 'focal length in pixels (fx = fy, square pixels)', unit='px',
-                            low=20.0, high=2000.0)
+    camera_height: float = facts.camera_height()
+    look_ahead: float = facts.look_ahead()
+    focal_px: float = facts.focal_px()
     image_size: int = param(IMAGE_SIZE, 'width and height of the image, fixed by the sensor', unit='px',
                             low=IMAGE_SIZE, high=IMAGE_SIZE)
-    arm_offset: float = param(0.075, 'distance from the centre of gravity forward to the pan axis at '
-                              'the front axle (l_f)', unit='m', low=0.0, high=1.0)
     background_level: int = param(20, 'grey level of the black floor', unit='DN', low=0, high=255)
     tape_level: int = param(230, 'grey level of the white tape', unit='DN', low=0, high=255)
     gain: float = param(1.0, 'sensor gain applied to the grey levels (1 = off)', unit='-',
@@ -45,6 +41,7 @@ class CameraParams:
                               unit='px', low=0.0, high=10.0)
     seed: int = param(0, 'seed of the sensor noise generator', unit='-', low=0, high=2 ** 31 - 1)
     frame_id: str = param('camera_optical', 'frame id of the image and camera_info (REP-103 optical)')
+    vehicle: facts.FrontAxle = field(default_factory=facts.FrontAxle)
     course: CourseParams = field(default_factory=CourseParams)
 
     def __post_init__(self) -> None:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import ssm_common.facts as facts
 from ssm_common.params import ParameterError, param
 
 
@@ -80,12 +81,9 @@ class ControllerParams:
                                unit='-', low=1, high=1000)
     log_period: float = param(0.01, 'period of the log records, counted on frame stamps', unit='s',
                               low=0.001, high=1.0)
-    camera_height: float = param(0.12, 'height of the camera optical centre above the floor',
-                                 unit='m', low=0.02, high=1.0)
-    look_ahead: float = param(0.225, 'distance along the arm at which the optical axis meets the floor',
-                              unit='m', low=0.05, high=2.0)
-    focal_px: float = param(150.0, 'focal length used until CameraInfo arrives', unit='px',
-                            low=20.0, high=2000.0)
+    camera_height: float = facts.camera_height()
+    look_ahead: float = facts.look_ahead()
+    focal_px: float = facts.focal_px()
     cx: float = param(63.5, 'principal point column used until CameraInfo arrives', unit='px',
                       low=0.0, high=4096.0)
     cy: float = param(63.5, 'principal point row (the reference row) used until CameraInfo arrives',

@@ -224,8 +224,8 @@ class MocapEmulator:
         """``seed`` overrides ``params.seed`` when given."""
         self.params = params
         self._rate = params.sample_rate
-        self._offsets = np.array([[params.front_offset, 0.0, params.marker_height],
-                                  [-params.rear_offset, 0.0, params.marker_height]])
+        self._offsets = np.array([[params.vehicle.l_f, 0.0, params.marker_height],
+                                  [-params.vehicle.l_r, 0.0, params.marker_height]])
         self._offset_rows = tuple(tuple(map(float, row)) for row in self._offsets)
         self._lo = np.array(params.volume_min, dtype=float)
         self._hi = np.array(params.volume_max, dtype=float)

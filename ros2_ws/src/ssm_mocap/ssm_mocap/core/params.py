@@ -3,13 +3,14 @@
 The defaults model the paper's measurement chain: a Qualisys ProReflex at 240 samples/s,
 error within +-0.2 mm, two reflective markers at the centres of the front and rear axles.
 Marker offsets are body-frame positions relative to the CG (``base_link``), like a
-rigid-body definition: front marker at ``(+front_offset, 0, marker_height)``, rear marker
-at ``(-rear_offset, 0, marker_height)``.
+rigid-body definition: front marker at ``(+vehicle.l_f, 0, marker_height)``, rear marker
+at ``(-vehicle.l_r, 0, marker_height)``, the axle centres (the shared axle positions).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
+from ssm_common import facts
 from ssm_common.params import ParameterError, param
 
 
@@ -20,12 +21,6 @@ class MocapParams:
     sample_rate: int = param(
         240, 'Capture rate: sample n is taken at n / sample_rate seconds of sim time',
         unit='Hz', low=1, high=1000)
-    front_offset: float = param(
-        0.075, 'Distance of the front marker (front axle centre) ahead of the CG, l_f',
-        unit='m', low=0.0, high=1.0)
-    rear_offset: float = param(
-        0.15, 'Distance of the rear marker (rear axle centre) behind the CG, l_r',
-        unit='m', low=0.0, high=1.0)
     marker_height: float = param(
         0.05, 'Height of both markers above the course plane', unit='m', low=-1.0, high=2.0)
     noise_sigma: float = param(
@@ -53,6 +48,7 @@ class MocapParams:
     executor: str = param(
         'events', 'rclpy executor of the node (see ssm_common.spin; events is the faster)',
         choices=('single_threaded', 'events'))
+    vehicle: facts.Axles = field(default_factory=facts.Axles)
 
     def check(self) -> None:
         """Cross-field rules: a 3-D capture box with positive extent, a sane truncation."""

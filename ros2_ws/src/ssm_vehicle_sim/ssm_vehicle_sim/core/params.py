@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable, Mapping
 
+from ssm_common import facts
 from ssm_common.params import ParameterError, flatten, from_flat, param
 
 from ssm_vehicle_sim.core.course import Course
@@ -33,8 +34,8 @@ class VehicleParams:
     mass: float = param(1.378, 'vehicle mass m', unit='kg', low=0.01)
     yaw_inertia: float = param(5.8e-3, 'moment of inertia I about the vertical axis through the CG',
                                unit='kg m^2', low=1e-6)
-    l_f: float = param(0.075, 'distance from the CG to the front axle P', unit='m', low=0.0)
-    l_r: float = param(0.15, 'distance from the CG to the rear axle Q', unit='m', low=0.001)
+    l_f: float = facts.l_f()
+    l_r: float = facts.l_r()
     front_load: float = param(9.02, 'contact force W_f of the front axle (both tyres)', unit='N', low=0.0)
     rear_load: float = param(4.49, 'contact force W_r of the rear axle (both tyres)', unit='N', low=0.01)
     cg_height: float = param(0.05, 'height H of the CG (Table 1; the planar model has no load '
@@ -210,15 +211,15 @@ class InitialParams:
 class CourseParams:
     """The taped oval (see ``core.course``)."""
 
-    straight_length: float = param(0.7, 'length of each straight', unit='m', low=0.0)
-    radius: float = param(0.5, 'radius of the semicircles\' centreline', unit='m', low=0.01)
-    start_x: float = param(-0.5, 'x of the start point A (left end of the bottom straight)', unit='m')
-    start_y: float = param(-0.5, 'y of the start point A', unit='m')
-    tape_width: float = param(0.02, 'width of the white tape', unit='m', low=1e-4)
+    straight_length: float = param(0.7, 'length of each straight', unit='m', low=0.0, shared=True)
+    radius: float = param(0.5, 'radius of the semicircles\' centreline', unit='m', low=0.01, shared=True)
+    start_x: float = param(-0.5, 'x of the start point A (left end of the bottom straight)', unit='m', shared=True)
+    start_y: float = param(-0.5, 'y of the start point A', unit='m', shared=True)
+    tape_width: float = param(0.02, 'width of the white tape', unit='m', low=1e-4, shared=True)
     tape_gaps: tuple[float, ...] = param((), 'covered stretches of tape as progress pairs '
                                          '[s0_start, s0_end, s1_start, s1_end, ...]; the camera '
                                          'accepts changes while it runs (cover / uncover the tape)',
-                                         unit='m', dynamic=True)
+                                         unit='m', dynamic=True, shared=True)
 
     def __post_init__(self) -> None:
         self.check()
