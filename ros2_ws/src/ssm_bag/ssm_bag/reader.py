@@ -68,6 +68,11 @@ def find_mcap(bag_dir: Path) -> Path:
     if not files:
         hint = (f'; it looks like a run folder: its bag is {bag_dir / "bag"}'
                 if (bag_dir / 'bag').is_dir() else '')
+        if not hint and (bag_dir / 'run.json').is_file():
+            hint = '; it is the folder of a run recorded with --no-record, which has no bag'
+        elif not hint and (bag_dir.parent / 'run.json').is_file():
+            hint = (f'; {bag_dir.parent} is the folder of a run that recorded nothing (--no-record, '
+                    f'or it failed before recording)')
         raise BagNotFoundError(f'{bag_dir} holds no .mcap file; not a bag{hint}')
     if len(files) > 1:
         raise BagNotFoundError(f'{bag_dir} holds {len(files)} .mcap files '

@@ -44,7 +44,13 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     length.add_argument('--duration', type=float, help='sim time to run [s]')
     length.add_argument('--laps', type=int, help='laps of the front axle to run')
     ap.add_argument('--seed', type=int, help='seed of every random source (camera noise, mocap noise and occlusion)')
-    ap.add_argument('--realtime', action='store_true', help='wall-clock paced instead of lockstep')
+    ap.add_argument('--realtime', action='store_true',
+                    help='wall-clock paced instead of lockstep; the camera and controller then keep '
+                         'only the newest input (camera.input_depth, controller.inputs.depth = 1, '
+                         'controller.inputs.sync = latest), as a robot\'s pipeline does')
+    ap.add_argument('--realtime-factor', type=float, metavar='F',
+                    help='realtime at F sim seconds per wall second (0.5 = half speed, so a slow '
+                         'machine can keep up); implies --realtime')
     ap.add_argument('--out', help='output folder (default runs/<timestamp>/)')
     ap.add_argument('--no-record', action='store_true', help='do not record a bag (no analysis)')
     ap.add_argument('--no-analysis', action='store_true', help='record but do not analyse')
@@ -62,6 +68,11 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     return ap.parse_args(argv)
 
 
+#: what --realtime sets unless --param says otherwise: inputs keep only the newest message
+REALTIME_INPUTS = (('camera', 'input_depth', 1), ('controller', 'inputs.depth', 1),
+                   ('controller', 'inputs.sync', 'latest'))
+
+
 def build_plan(args: argparse.Namespace) -> dict[str, Any]:
     """Validate everything and decide what to start. Raises LaunchError on bad input."""
     try:
@@ -77,8 +88,13 @@ def build_plan(args: argparse.Namespace) -> dict[str, Any]:
         overrides = scn.run_overrides(nodes, args.param, duration=args.duration, laps=args.laps,
                                       seed=args.seed)
         plant = overrides[graph_desc.PLANT]
+        if args.realtime_factor is not None:
+            args.realtime = True
+            plant['sim.realtime_factor'] = args.realtime_factor
         if args.realtime:
             plant['sim.clock_mode'] = 'realtime'
+            for node, name, value in REALTIME_INPUTS:
+                overrides[node].setdefault(name, value)
         plant.update(graph_desc.plant_wiring(nodes))
         resolved = scn.check(scenario, nodes, overrides, scn.node_defaults(nodes))
     except (scn.ScenarioError, graph_desc.GraphError) as exc:
@@ -109,7 +125,7 @@ def prepare_out(args: argparse.Namespace) -> Path:
         raise LaunchError(f'output folder {out} is not writable: {exc.strerror}; choose another with --out')
     if (out / 'bag').exists():
         raise LaunchError(f'{out / "bag"} already exists; choose a new --out folder (nothing is overwritten)')
-    if not args.out:  # default location: keep runs/latest pointing at the newest run
+    if not args.out and not args.no_record:  # runs/latest: the newest run that has a bag
         latest = out.parent / 'latest'
         try:
             if latest.is_symlink() or not latest.exists():
@@ -332,10 +348,32 @@ def _run(args: argparse.Namespace, plan: dict[str, Any], out: Path, domain: int)
               file=sys.stderr)
         return 128 + stop_signal[0]
     code = analyse(out) if recorded and not args.no_analysis else EXIT_OK
+    for line in end_summary(stats, out, recorded and not args.no_analysis):
+        print(line)
     warning = realtime_warning(stats)
     if warning:
         print(warning, file=sys.stderr)
     return code
+
+
+def end_summary(stats: dict | None, out: Path, analysed: bool) -> list[str]:
+    """The lines every complete run ends with: the run's pace and, in realtime, how well the
+    control loop kept up (the analysis, when there is one, has printed the rest)."""
+    lines = []
+    if stats:
+        lines.append(f'run:     sim {stats["sim_s"]:.3f} s in {stats["wall_s"]:.1f} s wall '
+                     f'(RTF {stats["rtf"]:.2f}, {stats["mode"]}'
+                     + (f' x{stats["realtime_factor"]:g}' if stats.get('realtime_factor') else '')
+                     + ')')
+    if stats and stats.get('mode') == 'realtime' and stats.get('command_age_p50_ms') is not None:
+        lines.append(f'control: {stats["control_rate_hz"]:.0f} Hz effective, command age p50/p99/max '
+                     f'{stats["command_age_p50_ms"]:.0f}/{stats["command_age_p99_ms"]:.0f}/'
+                     f'{stats["command_age_max_ms"]:.0f} ms, {stats["frames_skipped"]} frames '
+                     f'skipped, {stats["late_steps"]} steps without their own command')
+    if not analysed:
+        lines.append(f'outputs: {out} (run.json, logs/' + (', bag/' if (out / 'bag').is_dir() else '')
+                     + ')')
+    return lines
 
 
 #: share of steps more than 2 ms behind the wall clock above which a realtime run is flagged

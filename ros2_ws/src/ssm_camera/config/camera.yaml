@@ -13,6 +13,7 @@ camera:
     noise_sigma: 0.0        # Gaussian sensor noise [DN] (0 = off)
     blur_sigma: 0.0         # Gaussian optical blur [px] (0 = off)
     seed: 0                 # noise seed: default_rng((seed, frame stamp ns))
+    input_depth: 1000       # input history: 1000 every state (lockstep), 1 only the newest (realtime)
     frame_id: 'camera_optical'   # REP-103 optical frame of image_raw and camera_info
     vehicle:
       l_f: 0.075            # CG to the front axle, the pan axis [m] (shared)

@@ -59,8 +59,9 @@ class CameraNode(Node):
         self.pub_info = self.create_publisher(CameraInfo, '/ssm/camera/camera_info', qos.latched())
         # inputs and the image are serialized CDR (ssm_common.odom_cdr, raw_cdr): no rclpy
         # message conversion at 1 kHz
-        self.create_subscription(Odometry, '/ssm/vehicle/odom', self._on_odom, stream, raw=True)
-        self.create_subscription(JointState, '/ssm/vehicle/joint_states', self._on_joints, stream,
+        inputs = qos.stream(self.params.input_depth)
+        self.create_subscription(Odometry, '/ssm/vehicle/odom', self._on_odom, inputs, raw=True)
+        self.create_subscription(JointState, '/ssm/vehicle/joint_states', self._on_joints, inputs,
                                  raw=True)
         graph_guard.guard(self, ('/ssm/vehicle/odom', '/ssm/vehicle/joint_states'), stop.fail)
         height, width = self.renderer.shape

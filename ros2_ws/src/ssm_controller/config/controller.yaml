@@ -35,4 +35,5 @@ controller:
       reliability: 'reliable'         # best_effort for most real camera drivers
       durability: 'transient_local'   # volatile for drivers that publish volatile
       sync: 'exact'                   # exact (lockstep sim) or latest (real robot)
+      depth: 1000                     # input history: 1000 every message, 1 only the newest (realtime)
       executor: 'events'              # events or single_threaded

@@ -60,7 +60,7 @@ def joint_positions(msg: JointState | raw_cdr.JointStateData) -> tuple[float, fl
 
 def input_qos(p: InputParams) -> QoSProfile:
     """Subscription QoS of the inputs, from the ``inputs.*`` parameters."""
-    profile = qos.stream()
+    profile = qos.stream(p.depth)
     profile.reliability = (ReliabilityPolicy.RELIABLE if p.reliability == 'reliable'
                            else ReliabilityPolicy.BEST_EFFORT)
     profile.durability = (DurabilityPolicy.TRANSIENT_LOCAL if p.durability == 'transient_local'

@@ -28,6 +28,7 @@ from sensor_msgs.msg import JointState
 from ssm_common import graph_guard, named_values, odom_cdr, qos, raw_cdr, spin
 from ssm_common.params import ParameterError
 from ssm_common.ros_params import declare_params, watch_params
+from ssm_vehicle_sim.core.control_stats import ControlStats
 from ssm_vehicle_sim.core.errors import CommandError
 from ssm_vehicle_sim.core.params import VehicleSimParams
 from ssm_vehicle_sim.core.plant import Command, Plant, PlantOutput, yaw_to_quaternion
@@ -123,6 +124,8 @@ class VehicleSimNode(Node):
         self.rt_late_steps = 0
         self.rt_worst_lag_ns = 0
         self.rt_steps_over_2ms = 0
+        self.control = ControlStats()
+        self._rt_factor = p.sim.realtime_factor  # sim seconds per wall second
         self._start_timer = self.create_timer(0.02, self._try_start)
         self._watchdog = self.create_timer(0.25, self._check_stall)
         self._rt_timer = None
@@ -199,11 +202,13 @@ class VehicleSimNode(Node):
             if not self.schedule.ready(k) or not self.followers.allows(self.plant.t_ns):
                 return
             self.plant.step(self.schedule.command_for_step(k))
+            self.control.record(k, self.schedule.in_use)
             self._publish(self.plant.output())
             self._last_progress_wall = time.monotonic()
 
     def _realtime_tick(self) -> None:
-        now = time.monotonic_ns() - self._rt_start_ns
+        # the sim time due now [ns]: the wall time since the start times sim.realtime_factor
+        now = int((time.monotonic_ns() - self._rt_start_ns) * self._rt_factor)
         due = now // STEP_NS
         budget = 50  # catch up at most 50 steps per tick, then yield to the executor
         while not (self.finished or self.halted) and self.plant.k < due and budget:
@@ -217,7 +222,8 @@ class VehicleSimNode(Node):
             if not self.schedule.ready(k):
                 self.rt_late_steps += 1
             self.plant.step(self.schedule.command_for_step(k))
-            lag = now - self.plant.t_ns
+            self.control.record(k, self.schedule.in_use)
+            lag = int((now - self.plant.t_ns) / self._rt_factor)  # behind the wall clock [ns]
             self.rt_worst_lag_ns = max(self.rt_worst_lag_ns, lag)
             if lag > 2 * STEP_NS:
                 self.rt_steps_over_2ms += 1
@@ -266,6 +272,8 @@ class VehicleSimNode(Node):
                 'late_steps': self.rt_late_steps, 'steps_over_2ms': self.rt_steps_over_2ms,
                 'worst_lag_ms': round(self.rt_worst_lag_ns / 1e6, 3),
                 'rejected_commands': self.rejected_commands,
+                'realtime_factor': self._rt_factor if not self.lockstep else None,
+                **self.control.summary(sim_s),
                 'stepping_wall_s': (None if self._stepping_wall is None
                                     else round(self._stepping_wall, 6))}
 

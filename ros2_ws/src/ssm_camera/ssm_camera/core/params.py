@@ -40,6 +40,9 @@ class CameraParams:
     blur_sigma: float = param(0.0, 'standard deviation of the Gaussian optical blur (0 = off)',
                               unit='px', low=0.0, high=10.0)
     seed: int = param(0, 'seed of the sensor noise generator', unit='-', low=0, high=2 ** 31 - 1)
+    input_depth: int = param(1000, 'history depth of the odometry and joint_states subscriptions: '
+                             '1000 renders every state (lockstep), 1 only the newest (realtime: '
+                             'a camera exposes the present, not a backlog)', low=1, high=1000)
     frame_id: str = param('camera_optical', 'frame id of the image and camera_info (REP-103 optical)')
     vehicle: facts.FrontAxle = field(default_factory=facts.FrontAxle)
     course: CourseParams = field(default_factory=CourseParams)

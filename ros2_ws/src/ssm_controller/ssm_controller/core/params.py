@@ -52,6 +52,10 @@ class InputParams:
     sync: str = param('exact', 'exact: pair each frame with the joint state of the same stamp '
                       '(lockstep simulation); latest: use the newest joint state (real robot)',
                       choices=('exact', 'latest'))
+    depth: int = param(1000, 'history depth of the image and joint_states subscriptions: 1000 '
+                       'keeps every message (lockstep), 1 only the newest, so a controller that '
+                       'falls behind answers the latest frame instead of a queue of stale ones '
+                       '(realtime, and a camera pipeline on a robot)', low=1, high=1000)
     executor: str = param('events', 'rclpy executor of the node', choices=('events', 'single_threaded'))
 
 

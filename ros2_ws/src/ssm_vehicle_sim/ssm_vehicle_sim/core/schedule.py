@@ -132,5 +132,10 @@ class CommandSchedule:
         del self._frames[:i - 1]
         return self._commands[newest]
 
+    @property
+    def in_use(self) -> int | None:
+        """Frame of the command the last step was integrated with (None before any)."""
+        return self._in_use if self._in_use >= 0 else None
+
     def __len__(self) -> int:
         return len(self._frames)
