@@ -94,3 +94,22 @@ def test_a_topic_counted_beyond_its_grid_is_an_error_not_zero_missing():
     assert error.startswith('error: /clock hold more') and 'DDS domain' in error
     m['counts']['/clock']['received'] = 4000
     assert over_count_error(m) is None
+
+
+def test_analyze_says_when_it_replaces_a_runs_own_figures(tmp_path, capsys):
+    from ssm_analysis.cli import main
+    write_synth_bag(tmp_path / 'bag', Synth(steps=300))
+    assert main([str(tmp_path)]) == 0
+    assert 'replacing' not in capsys.readouterr().out
+    assert main([str(tmp_path)]) == 0
+    assert 'replacing the 3 already there; --out DIR keeps them' in capsys.readouterr().out
+
+
+def test_compare_needs_no_out(tmp_path, monkeypatch, capsys):
+    from ssm_analysis.compare import main
+    write_synth_bag(tmp_path / 'a' / 'bag', Synth(steps=300))
+    write_synth_bag(tmp_path / 'b' / 'bag', Synth(steps=300))
+    monkeypatch.chdir(tmp_path)
+    assert main([str(tmp_path / 'a'), str(tmp_path / 'b')]) == 0
+    made = list((tmp_path / 'compare').iterdir())
+    assert len(made) == 1 and (made[0] / 'compare_metrics.json').is_file()

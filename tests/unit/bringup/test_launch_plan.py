@@ -85,3 +85,39 @@ def test_plant_stats_survive_colour_codes_and_a_cut_line(tmp_path, tail, expect)
     log.write_text('first line\n' + line + tail + '\n')
     assert plant_stats(log) == expect
     assert plant_stats(tmp_path / 'missing.log') is None
+
+
+def test_runs_latest_follows_only_runs_that_record_a_bag(tmp_path, monkeypatch):
+    # a --no-record run left runs/latest at a folder without a bag, and the README's
+    # example on runs/latest/bag then failed
+    monkeypatch.chdir(tmp_path)
+    first = launcher.prepare_out(launcher.parse_args([]))
+    assert (tmp_path / 'runs' / 'latest').resolve() == first
+    import time
+    time.sleep(1.1)  # the default folder is named by the second
+    second = launcher.prepare_out(launcher.parse_args(['--no-record']))
+    assert second != first and (tmp_path / 'runs' / 'latest').resolve() == first
+
+
+@pytest.mark.parametrize('argv,message', [
+    (['--seed', '-1'], r'--seed -1: expected an integer 0\.\.2147483647'),
+    (['--scenario', 'low_speed.yaml'], r'given by name: --scenario low_speed'),
+    (['--domain', 'x'], r'expected auto, env or a domain id 0\.\.232'),
+])
+def test_bad_run_options_are_refused_naming_the_allowed_values(argv, message):
+    with pytest.raises(launcher.LaunchError, match=message):
+        launcher.build_plan(launcher.parse_args(argv))
+
+
+def test_help_lists_the_exit_codes_without_markup(capsys):
+    with pytest.raises(SystemExit):
+        launcher.parse_args(['--help'])
+    text = capsys.readouterr().out
+    assert 'exit codes:' in text and '130/143' in text and '``' not in text
+
+
+def test_the_plants_start_line_names_the_runs_end():
+    from ssm_vehicle_sim.node import run_end
+    assert run_end(0.0, 3) == '3 laps'
+    assert run_end(2.5, 0) == '2500 steps (2.5 s)'
+    assert run_end(0.0, 0) == 'until stopped'

@@ -92,13 +92,18 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     args.bag = bag_dir_of(args.bag)
     out = args.out or args.bag.resolve().parent
+    before = {p for p in ('metrics.json', 'figures/fig4_ground_truth.png', 'figures/fig89_mocap.png')
+              if (out / p).exists()}
     try:
         m = analyze(args.bag, out)
     except BagError as exc:
         print(f'error: {exc}', file=sys.stderr)
         return 2
     print('\n'.join(summary_lines(m)))
-    print(f'wrote {", ".join(m["figures"] + ["metrics.json"])} to {out}')
+    written = m['figures'] + ['metrics.json']
+    replaced = [p for p in written if p in before]
+    print(f'wrote {", ".join(written)} to {out}'
+          + (f' (replacing the {len(replaced)} already there; --out DIR keeps them)' if replaced else ''))
     error = over_count_error(m)
     if error:
         print(error, file=sys.stderr)

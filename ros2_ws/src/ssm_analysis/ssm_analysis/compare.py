@@ -111,11 +111,15 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of scripts/compare."""
     ap = argparse.ArgumentParser(prog='scripts/compare', description=__doc__.split('\n')[0])
     ap.add_argument('bags', type=Path, nargs='+', help='bag directories (or run folders)')
-    ap.add_argument('--out', type=Path, required=True, help='output directory')
+    ap.add_argument('--out', type=Path, default=None,
+                    help='output directory (default compare/<timestamp> in the current folder)')
     ap.add_argument('--label', action='append', metavar='NAME',
                     help='name of a run in legends and table, once per bag in order '
                     '(default: the folder names)')
     args = ap.parse_args(argv)
+    if args.out is None:
+        from datetime import datetime
+        args.out = Path('compare') / datetime.now().strftime('%Y%m%d-%H%M%S')
     args.bags = [bag_dir_of(b) for b in args.bags]
     if args.label and len(args.label) != len(args.bags):
         ap.error(f'{len(args.label)} --label for {len(args.bags)} bags; give one per bag, in order')

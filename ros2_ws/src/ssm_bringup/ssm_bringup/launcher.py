@@ -1,4 +1,4 @@
-"""``./scripts/run``: start the whole graph, record, analyse, summarise.
+"""./scripts/run: start the whole graph, record, analyse, summarise.
 
     ./scripts/run                          # high_speed, 3 laps, lockstep, recorded + analysed
     ./scripts/run --scenario low_speed --duration 5 --seed 3 --out runs/low
@@ -29,6 +29,15 @@ from ssm_bringup import graph as graph_desc
 
 EXIT_OK, EXIT_NODE_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 MIN_FREE_BYTES = 200 * 1024 * 1024
+SEED_MAX = 2 ** 31 - 1  # the nodes' seed parameters' range
+
+
+EXIT_CODES_HELP = """exit codes:
+  0        the run is complete
+  1        a node failed (the launcher names it and prints its last lines), or the analysis
+           found more messages in the bag than the run produced
+  2        bad input: one line names the problem and the allowed values; nothing started
+  130/143  stopped by SIGINT/SIGTERM: the bag is closed and complete up to then"""
 
 
 class LaunchError(Exception):
@@ -37,6 +46,7 @@ class LaunchError(Exception):
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
     ap = argparse.ArgumentParser(prog='scripts/run', description=__doc__.split('\n\n')[0],
+                                 epilog=EXIT_CODES_HELP,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument('--scenario', default='high_speed',
                     help='bundled scenario name or path to a .yaml parameter file (default high_speed)')
@@ -75,6 +85,9 @@ REALTIME_INPUTS = (('camera', 'input_depth', 1), ('controller', 'inputs.depth', 
 
 def build_plan(args: argparse.Namespace) -> dict[str, Any]:
     """Validate everything and decide what to start. Raises LaunchError on bad input."""
+    if args.seed is not None and not 0 <= args.seed <= SEED_MAX:
+        raise LaunchError(f'--seed {args.seed}: expected an integer 0..{SEED_MAX} (it seeds the '
+                          f'camera noise and the mocap noise and occlusion)')
     try:
         domains.parse_mode(args.domain)  # a bad --domain is refused before anything is made
         domains.caller_domain(dict(os.environ))
@@ -223,7 +236,7 @@ class Progress:
             return
         s = self.last
         line = (f'sim {s.get("sim_time", 0.0):7.3f} s | RTF {s.get("real_time_factor", 0.0):4.2f} | '
-                f'lap {int(s.get("lap", 0))} | {s.get("speed", 0.0):4.2f} m/s | wall {wall_elapsed:6.1f} s ')
+                f'lap {int(s.get("lap", 0)) + 1} | {s.get("speed", 0.0):4.2f} m/s | wall {wall_elapsed:6.1f} s ')
         if self.tty:
             print('\r' + line, end='', file=sys.stderr, flush=True)
         elif wall_elapsed >= self._next_line_s:  # a log file: one plain line every 5 s

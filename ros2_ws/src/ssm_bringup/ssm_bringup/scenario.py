@@ -57,7 +57,10 @@ def resolve(name_or_path: str) -> Path:
     p = Path(name_or_path)
     if p.suffix in ('.yaml', '.yml') or p.exists():
         if not p.is_file():
-            raise ScenarioError(f'scenario file {p} does not exist')
+            bundled = p.stem in available() and p.parent == Path('.')
+            raise ScenarioError(f'scenario file {p} does not exist' + (
+                f'; the bundled scenario is given by name: --scenario {p.stem}' if bundled else
+                f'; bundled scenarios: {", ".join(available())}'))
         return p.resolve()
     candidate = scenario_dir() / f'{name_or_path}.yaml'
     if not candidate.is_file():

@@ -75,6 +75,16 @@ def command_from_cdr(data: bytes) -> tuple[int, Command]:
     return msg.t_ns, Command(arm, steer, drive)
 
 
+
+def run_end(duration_s: float, laps: int) -> str:
+    """When a run ends, for the start-up line: '3 laps', '5000 steps (5.0 s)' or 'until stopped'."""
+    ends = []
+    if laps > 0:
+        ends.append(f'{laps} lap{"s" if laps != 1 else ""}')
+    if duration_s > 0:
+        ends.append(f'{int(round(duration_s * 1000))} steps ({duration_s:g} s)')
+    return ' or '.join(ends) if ends else 'until stopped'
+
 class VehicleSimNode(Node):
     """ROS wrapper of ``ssm_vehicle_sim.core.plant.Plant``."""
 
@@ -131,7 +141,7 @@ class VehicleSimNode(Node):
         self._rt_timer = None
         self.get_logger().info(
             f'{p.sim.clock_mode} mode, latency {p.sim.control_latency_steps} step(s), '
-            f'{"until stopped" if not self.total_steps else f"{self.total_steps} steps"}; '
+            f'{run_end(p.sim.duration, p.sim.laps)}; '
             f'waiting for nodes {list(p.ros.wait_for_nodes)}')
 
     def _refuse_change(self, _new: VehicleSimParams) -> None:
@@ -145,7 +155,9 @@ class VehicleSimNode(Node):
             waited = time.monotonic() - self._created_wall
             missing = ', '.join(self.start_gate.missing(present))
             hint = (f'nodes not seen: {missing} (seen: {", ".join(sorted(present)) or "none"}); are '
-                    f'they running, in this ROS_DOMAIN_ID and discovery range?')
+                    f'they running, in this ROS_DOMAIN_ID and discovery range? Started by hand, '
+                    f'start them too (scripts/node NAME), or give the plant the list to wait for '
+                    f'(-p "ros.wait_for_nodes:=[controller]"; every name must be a node)')
             if waited > self.params.ros.start_timeout:
                 self._start_timer.cancel()
                 self.stop.fail(f'graph incomplete after {waited:.1f} s (ros.start_timeout): {hint}')
