@@ -80,7 +80,8 @@ class Trace:
     columns: dict[str, Any] = field(default_factory=dict)
 
     NAMES = ('t', 'front_s', 'front_offset', 'rear_offset', 'arm', 'steer', 'rear_slip', 'front_slip',
-             'case', 'front_speed', 'rear_speed', 'rear_demand')
+             'case', 'front_speed', 'rear_speed', 'rear_demand', 'front_lateral', 'rear_lateral',
+             'front_limit', 'rear_limit', 'front_load', 'rear_load')
 
     def __post_init__(self) -> None:
         self.columns = {n: [] for n in self.NAMES}
@@ -100,6 +101,12 @@ class Trace:
         c['front_speed'].append(out.front_axle_speed)
         c['rear_speed'].append(out.rear_axle_speed)
         c['rear_demand'].append(rear_demand)
+        c['front_lateral'].append(out.front_lateral_force)
+        c['rear_lateral'].append(out.rear_lateral_force)
+        c['front_limit'].append(out.front_friction_limit)
+        c['rear_limit'].append(out.rear_friction_limit)
+        c['front_load'].append(out.front_normal_load)
+        c['rear_load'].append(out.rear_normal_load)
 
     def finish(self) -> 'Trace':
         self.columns = {n: np.asarray(v) for n, v in self.columns.items()}

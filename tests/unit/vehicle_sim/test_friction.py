@@ -58,18 +58,18 @@ def test_drift_duration_is_counted_in_nanoseconds_from_any_start():
     assert m.case == SLIP
 
 
-def test_trigger_is_disarmed_after_slip_until_demand_falls():
+def test_slip_lasts_until_the_slip_angle_is_small_and_the_grip_demand_is_within_the_trigger():
     m = FrictionModel(FrictionParams(), W_R)
     limit = m.trigger_force
     feed(m, 0, 2 * limit, 0.3)                              # 1 -> 2
     feed(m, 18_000_000, 2 * limit, 0.3)                     # 2 -> 3
-    feed(m, 18_100_000, 2 * limit, 0.05)                    # slip ends, demand still high
-    assert m.case == GRIP and not m.armed
-    feed(m, 18_200_000, 2 * limit, 0.05)                    # no new drift while disarmed
-    assert m.case == GRIP
-    feed(m, 18_300_000, 0.5 * limit, 0.01)                  # demand below the limit: re-armed
-    assert m.armed and m.rearmed_ns == 18_300_000
-    feed(m, 18_400_000, 2 * limit, 0.3)
+    feed(m, 18_100_000, 2 * limit, 0.05)                    # slip angle small, demand still high
+    assert m.case == SLIP                                   # static friction could not hold it
+    feed(m, 18_200_000, 0.5 * limit, 0.2)                   # demand low, slip angle still large
+    assert m.case == SLIP
+    feed(m, 18_300_000, 0.99 * limit, 0.05)                 # both: back to grip, trigger armed
+    assert m.case == GRIP and m.armed
+    feed(m, 18_400_000, 1.01 * limit, 0.05)                 # the next demand above the limit drifts
     assert m.case == DRIFT
 
 

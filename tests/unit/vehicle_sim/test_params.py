@@ -12,7 +12,7 @@ from ssm_vehicle_sim.core.params import VehicleSimParams, load_params
 
 from .ideal_ssm import DEFAULTS_YAML, SCENARIOS as SCENARIO_DIR, scenario_params
 
-SCENARIOS = ('high_speed', 'low_speed', 'static_friction')
+SCENARIOS = ('high_speed', 'low_speed', 'static_friction', 'high_speed_physical')
 
 
 def test_every_parameter_is_documented_with_a_unit_and_range_where_numeric():
@@ -33,12 +33,14 @@ def test_scenarios_are_valid_parameter_files(name):
 
 
 def test_scenario_contents():
-    high, low, static = (scenario_params(n) for n in SCENARIOS)
+    high, low, static, physical = (scenario_params(n) for n in SCENARIOS)
     assert high.initial.speed == 2.0 and high.motor.drive_duty == 1.0
     assert high.friction.model == 'variable'
     assert high.top_speed() == pytest.approx(2.2, abs=1e-3)
     assert low.top_speed() == pytest.approx(1.0, abs=0.02) and low.initial.speed == 1.0
     assert static.friction.model == 'static' and static.initial.speed == 2.0
+    assert high.tyre.model == 'paper' and physical.tyre.model == 'physical'
+    assert physical.initial == high.initial and physical.motor == high.motor
     assert (high.initial.x, high.initial.y, high.initial.theta) == (-0.5, -0.5, 0.0)
 
 

@@ -10,16 +10,20 @@ vehicle_sim:
       l_r: 0.15   # distance from the CG to the rear axle Q [m]
       front_load: 9.02   # contact force W_f of the front axle (both tyres) [N]
       rear_load: 4.49   # contact force W_r of the rear axle (both tyres) [N]
-      cg_height: 0.05   # height H of the CG (Table 1; the planar model has no load transfer and does not use it) [m]
-      tread: 0.134   # tread width b (Table 1; not used by the bicycle model) [m]
+      cg_height: 0.05   # height H of the CG (Table 1; load transfer of tyre.model physical, unused by the paper model) [m]
+      tread: 0.134   # tread width b (Table 1; lateral load transfer of tyre.model physical, unused by the paper model) [m]
       tyre_radius: 0.0295   # tyre radius r_tire [m]
       rolling_resistance: 0.0   # rolling resistance coefficient of every tyre (force = coefficient x axle load against the rolling direction); the paper has none while the tyres grip
     tyre:
+      model: 'paper'   # paper: eqs. (8)/(9) as applied by eqs. (13)/(14) with the friction cases of Table 3 (friction.*); physical: the curves scaled by the actual normal load, friction circle per axle, load transfer, tyre relaxation
       front_coefficients: [-2.146e-05, 0.001824, -0.05923, 0.958, 0.08391]   # eq. (8) U_1(beta), used by the front tyres: coefficients of beta^4 .. beta^0 [N]
       rear_coefficients: [-2.542e-05, 0.002183, -0.07066, 1.118, 0.05146]   # eq. (9) U_2(beta), used by the rear tyres: coefficients of beta^4 .. beta^0 [N]
       beta_fit_max: 30.0   # largest slip angle of the fitted range; the force is held at its value there for larger slip angles [deg]
       tyres_per_axle: 2   # tyres on each axle (eqs. 13/14 apply twice the tyre force)
       slip_speed_epsilon: 0.05   # floor of |longitudinal axle speed| in the slip angle atan2(v_lat, max(|v_long|, epsilon)); keeps a stopped car regular [m/s]
+      front_measuring_load: 3.63   # tyre.model physical: contact force of one tyre at which the front curve (eq. 8) was measured [N]
+      rear_measuring_load: 4.12   # tyre.model physical: contact force of one tyre at which the rear curve (eq. 9) was measured [N]
+      relaxation_length: 0.03   # tyre.model physical: relaxation length sigma; the lateral force follows its steady value with time constant sigma / |v_long| (about the tyre radius) [m]
     friction:
       model: 'variable'   # variable: cases 1-2-3 of Table 3; static: case 1 forever
       case1_mu_s: 0.9   # case 1 (grip): front cornering compensation mu_s
@@ -32,8 +36,8 @@ vehicle_sim:
       case3_mu_f: 0.54   # case 3 (slip): rear cornering compensation mu_f
       case3_mu_k: 0.81   # case 3 (slip): rear kinetic friction coefficient mu_k
       drift_duration: 0.018   # T_d: how long case 2 lasts before case 3 begins [s]
-      drift_trigger_mu: 0.9   # case 1 -> 2 when the rear cornering force of the grip model exceeds drift_trigger_mu x W_r (the rear Coulomb limit); the trigger re-arms once the force is back below it
-      end_of_slip_angle: 0.1   # case 3 ends (back to grip) when |rear slip angle| falls below this [rad]
+      drift_trigger_mu: 0.9   # case 1 -> 2 when the rear cornering force of the grip model exceeds drift_trigger_mu x W_r (the rear Coulomb limit)
+      end_of_slip_angle: 0.1   # case 3 ends (back to grip) when |rear slip angle| is below this and the grip demand within the drift trigger [rad]
       speed_epsilon: 0.01   # regularisation speed of the kinetic friction direction v_Q / sqrt(|v_Q|^2 + epsilon^2) [m/s]
     motor:
       no_load_speed: 3255.0   # N_f: motor no-load speed at full duty (gives 2.2 m/s) [rpm]

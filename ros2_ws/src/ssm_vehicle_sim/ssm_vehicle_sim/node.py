@@ -45,14 +45,16 @@ SIGNAL_DRAIN_S = 1.0  # stopped by a signal: longest wait for the followers to g
 STATS_PREFIX = 'run stats: '  # followed by one JSON object (see run_stats)
 TYRE_CHANNELS = ('front_slip_angle', 'rear_slip_angle', 'front_lateral_force', 'rear_lateral_force',
                  'rear_friction_force', 'drive_force', 'front_axle_speed', 'rear_axle_speed',
-                 'friction_case', 'drive_enabled')
+                 'friction_case', 'drive_enabled', 'front_normal_load', 'rear_normal_load',
+                 'front_friction_limit', 'rear_friction_limit')
 
 
 def tyre_values(out: PlantOutput) -> tuple[float, ...]:
     """Values of ``TYRE_CHANNELS`` for one plant output."""
     return (out.front_slip, out.rear_slip, out.front_lateral_force, out.rear_lateral_force,
             out.rear_friction_force, out.drive_force, out.front_axle_speed, out.rear_axle_speed,
-            float(out.friction_case), float(out.drive_enabled))
+            float(out.friction_case), float(out.drive_enabled), out.front_normal_load,
+            out.rear_normal_load, out.front_friction_limit, out.rear_friction_limit)
 
 
 def command_from_cdr(data: bytes) -> tuple[int, Command]:

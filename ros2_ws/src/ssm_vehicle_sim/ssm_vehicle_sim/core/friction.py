@@ -5,17 +5,22 @@ kinetic friction, ``D_r = W_r mu_k``, eq. 10):
 
 1. **grip**  (0.9, 1, 0): until the drift trigger fires.
 2. **drift** (0.72, 0.01, 0.01): exactly ``T_d`` (0.018 s), counted in integer nanoseconds.
-3. **slip**  (0.72, 0.54, 0.81): until ``|beta_r| < end_of_slip_angle``, then back to case 1
-   (the paper's case 4 "is identical to case 1"; it is reported as 1: 1 -> 2 -> 3 -> 1).
-
-After a slip the drift trigger is *disarmed* until the grip model's demand has been below the
-trigger once (:attr:`FrictionModel.armed`). The tyre curve is so stiff that slip ends while
-the grip demand is still far above the Coulomb limit; re-arming at once would chain drift
-after drift through a curve taken near the limit (docs/PHYSICS.md).
+3. **slip**  (0.72, 0.54, 0.81): until ``|beta_r| < end_of_slip_angle`` *and* the grip model's
+   demand is within the trigger force, then back to case 1 (the paper's case 4 "is
+   identical to case 1"; it is reported as 1: 1 -> 2 -> 3 -> 1).
 
 Drift trigger (the paper's "the cornering force must be smaller than the centrifugal
 force"): the rear cornering force the grip model demands, ``|U_r(case 1)|``, exceeds
 ``drift_trigger_mu x W_r``, the Coulomb limit of the rear axle.
+
+End of slip: the paper's "when the slip angle becomes small, the vehicle stops slipping
+(Case 3) and only static friction is involved (Case 4)". Static friction is "involved" only
+if it can hold the axle: the grip model's demand must be within the trigger force, the same
+limit that started the drift. So case 1 is entered only where the trigger would not fire,
+and in case 1 the rear cornering force never exceeds the trigger force by more than its
+growth within one substep. (Until issue 14 the slip ended on the slip angle alone and the
+trigger was disarmed until the demand fell; the rear then gave up to about 2 W_r for
+50-150 ms after every slip, more grip after a slide than before it. docs/PHYSICS.md, 4.)
 
 The plant calls :meth:`FrictionModel.update` once per physics substep, before the RK4 step,
 so the case is constant over each RK4 step. With ``model = 'static'`` the case is 1 forever.
@@ -25,7 +30,8 @@ from __future__ import annotations
 from collections import deque
 from typing import NamedTuple
 
-from ssm_vehicle_sim.core.params import FrictionParams
+from ssm_vehicle_sim.core.params import FrictionParams, VehicleSimParams
+from ssm_vehicle_sim.core.tyre import TyreCurve
 
 GRIP, DRIFT, SLIP = 1, 2, 3
 CASE_NAMES = {GRIP: 'grip', DRIFT: 'drift', SLIP: 'slip'}
@@ -70,13 +76,17 @@ class FrictionModel:
         self.case_start_ns = 0
         self.transitions: deque[Transition] = deque(maxlen=history)
         self.entries = {GRIP: 0, DRIFT: 0, SLIP: 0}
-        self.armed = True
-        self.rearmed_ns: int | None = None
 
     @property
     def coefficients(self) -> FrictionCoefficients:
         """Coefficients of the current case."""
         return self.table[self.case]
+
+    @property
+    def armed(self) -> bool:
+        """Whether the drift trigger may fire in case 1: always, since case 1 is entered only
+        with the demand within the trigger force (kept for ``PlantOutput.drift_armed``)."""
+        return True
 
     @property
     def grip_mu_f(self) -> float:
@@ -92,28 +102,20 @@ class FrictionModel:
                 the present state [N].
             rear_slip: rear slip angle at the present state [rad].
 
-        At most one case transition happens per call. Re-arming the trigger (grip with the
-        demand below the trigger) and firing it take separate calls.
+        At most one case transition happens per call.
         """
         if not self.variable:
             return self.case
         case = self.case
         demand_high = abs(rear_grip_force) > self.trigger_force
         if case == GRIP:
-            if not self.armed:
-                if not demand_high:
-                    self.armed = True
-                    self.rearmed_ns = t_ns
-            elif demand_high:
+            if demand_high:
                 self._enter(DRIFT, t_ns)
         elif case == DRIFT:
             if t_ns - self.case_start_ns >= self.drift_ns:
                 self._enter(SLIP, t_ns)
-        elif abs(rear_slip) < self.end_of_slip_angle:
+        elif abs(rear_slip) < self.end_of_slip_angle and not demand_high:
             self._enter(GRIP, t_ns)
-            self.armed = not demand_high
-            if self.armed:
-                self.rearmed_ns = t_ns
         return self.case
 
     def _enter(self, case: int, t_ns: int) -> None:
@@ -121,3 +123,32 @@ class FrictionModel:
         self.entries[case] += 1
         self.case = case
         self.case_start_ns = t_ns
+
+
+class PaperLimits:
+    """Normal loads and the largest lateral forces the paper model can deliver, per case.
+
+    Loads: W_f, W_r (constant: the paper has no load transfer). Front: ``tyres x mu_s x``
+    the curve's saturation force (the paper gives the front no Coulomb limit). Rear: the
+    trigger force ``drift_trigger_mu x W_r`` in case 1 of the variable model (a larger demand
+    starts a drift), else ``tyres x mu_f x`` the
+    curve's saturation force (cases 2 and 3, and the static model).
+    """
+
+    def __init__(self, params: VehicleSimParams, trigger_force: float) -> None:
+        t, f = params.tyre, params.friction
+        front = TyreCurve(t.front_coefficients, t.beta_fit_max).saturation_force
+        rear = TyreCurve(t.rear_coefficients, t.beta_fit_max).saturation_force
+        self.loads = (params.vehicle.front_load, params.vehicle.rear_load)
+        self.variable = f.model == 'variable'
+        self.trigger_force = trigger_force
+        self.front = {case: t.tyres_per_axle * mu_s * front for case, (mu_s, _, _) in
+                      FrictionModel(f, params.vehicle.rear_load).table.items()}
+        self.rear = {case: t.tyres_per_axle * mu_f * rear for case, (_, mu_f, _) in
+                     FrictionModel(f, params.vehicle.rear_load).table.items()}
+
+    def at(self, friction: FrictionModel) -> tuple[float, float, float, float]:
+        """``(W_f, W_r, front limit, rear limit)`` [N] in the present case."""
+        case = friction.case
+        rear = self.trigger_force if (self.variable and case == GRIP) else self.rear[case]
+        return self.loads[0], self.loads[1], self.front[case], rear

@@ -38,10 +38,10 @@ class VehicleParams:
     l_r: float = facts.l_r()
     front_load: float = param(9.02, 'contact force W_f of the front axle (both tyres)', unit='N', low=0.0)
     rear_load: float = param(4.49, 'contact force W_r of the rear axle (both tyres)', unit='N', low=0.01)
-    cg_height: float = param(0.05, 'height H of the CG (Table 1; the planar model has no load '
-                             'transfer and does not use it)', unit='m', low=0.0)
-    tread: float = param(0.134, 'tread width b (Table 1; not used by the bicycle model)', unit='m',
-                         low=0.0)
+    cg_height: float = param(0.05, 'height H of the CG (Table 1; load transfer of tyre.model '
+                             'physical, unused by the paper model)', unit='m', low=0.0)
+    tread: float = param(0.134, 'tread width b (Table 1; lateral load transfer of tyre.model '
+                         'physical, unused by the paper model)', unit='m', low=0.001)
     tyre_radius: float = param(0.0295, 'tyre radius r_tire', unit='m', low=1e-3)
     rolling_resistance: float = param(0.0, 'rolling resistance coefficient of every tyre (force = '
                                       'coefficient x axle load against the rolling direction); '
@@ -55,7 +55,13 @@ class VehicleParams:
 
 @dataclass(frozen=True)
 class TyreParams:
-    """Lateral force curves of eqs. (8)/(9): beta in degrees, force in newtons per tyre."""
+    """Lateral force curves of eqs. (8)/(9): beta in degrees, force in newtons per tyre; which
+    tyre model uses them (docs/PHYSICS.md, sections 3, 4 and 10)."""
+
+    model: str = param('paper', 'paper: eqs. (8)/(9) as applied by eqs. (13)/(14) with the friction '
+                       'cases of Table 3 (friction.*); physical: the curves scaled by the actual '
+                       'normal load, friction circle per axle, load transfer, tyre relaxation',
+                       choices=('paper', 'physical'))
 
     front_coefficients: tuple[float, ...] = param(
         (-2.146e-5, 1.824e-3, -5.923e-2, 0.958, 8.391e-2),
@@ -70,11 +76,22 @@ class TyreParams:
     slip_speed_epsilon: float = param(0.05, 'floor of |longitudinal axle speed| in the slip angle '
                                       'atan2(v_lat, max(|v_long|, epsilon)); keeps a stopped car regular',
                                       unit='m/s', low=1e-4, high=1.0)
+    front_measuring_load: float = param(3.63, 'tyre.model physical: contact force of one tyre at '
+                                        'which the front curve (eq. 8) was measured', unit='N',
+                                        low=0.01)
+    rear_measuring_load: float = param(4.12, 'tyre.model physical: contact force of one tyre at '
+                                       'which the rear curve (eq. 9) was measured', unit='N',
+                                       low=0.01)
+    relaxation_length: float = param(0.03, 'tyre.model physical: relaxation length sigma; the '
+                                     'lateral force follows its steady value with time constant '
+                                     'sigma / |v_long| (about the tyre radius)', unit='m',
+                                     low=1e-3, high=1.0)
 
 
 @dataclass(frozen=True)
 class FrictionParams:
-    """Variable kinetic friction model of the rear tyres (Table 3, Section III-B)."""
+    """Variable kinetic friction model of the rear tyres (Table 3, Section III-B); used by
+    ``tyre.model = 'paper'`` only."""
 
     model: str = param('variable', 'variable: cases 1-2-3 of Table 3; static: case 1 forever',
                        choices=('variable', 'static'))
@@ -90,11 +107,10 @@ class FrictionParams:
     drift_duration: float = param(0.018, 'T_d: how long case 2 lasts before case 3 begins', unit='s',
                                   low=0.0, high=10.0)
     drift_trigger_mu: float = param(0.9, 'case 1 -> 2 when the rear cornering force of the grip '
-                                    'model exceeds drift_trigger_mu x W_r (the rear Coulomb limit); '
-                                    'the trigger re-arms once the force is back below it',
+                                    'model exceeds drift_trigger_mu x W_r (the rear Coulomb limit)',
                                     low=0.01, high=10.0)
-    end_of_slip_angle: float = param(0.1, 'case 3 ends (back to grip) when |rear slip angle| falls '
-                                     'below this', unit='rad', low=0.0, high=1.5)
+    end_of_slip_angle: float = param(0.1, 'case 3 ends (back to grip) when |rear slip angle| is '
+                                     'below this and the grip demand within the drift trigger', unit='rad', low=0.0, high=1.5)
     speed_epsilon: float = param(0.01, 'regularisation speed of the kinetic friction direction '
                                  'v_Q / sqrt(|v_Q|^2 + epsilon^2)', unit='m/s', low=1e-5, high=1.0)
 

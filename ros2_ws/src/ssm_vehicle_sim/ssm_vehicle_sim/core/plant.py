@@ -8,6 +8,9 @@ substeps of ``sim.physics_step``. In each substep, in this order:
 2. the friction case is decided from the state at the start of the substep;
 3. one RK4 step of the body with those inputs.
 
+``tyre.model = 'physical'`` replaces steps 2-3 by :class:`~ssm_vehicle_sim.core.physical.PhysicalBody`
+(load-scaled curves, friction circles, load transfer, relaxation; no friction cases).
+
 There is no randomness and no dependence on wall time: equal parameters and equal
 commands give bit-identical outputs. ``output()`` reports the state at ``t_k`` with the
 forces evaluated there under the present inputs.
@@ -21,8 +24,9 @@ from ssm_vehicle_sim.core.actuators import CameraArm, RearSteering
 from ssm_vehicle_sim.core.body_step import BodyStepper
 from ssm_vehicle_sim.core.dynamics import Inputs, State, VehicleDynamics
 from ssm_vehicle_sim.core.errors import CommandError, SimulationDiverged
-from ssm_vehicle_sim.core.friction import FrictionModel
+from ssm_vehicle_sim.core.friction import FrictionModel, PaperLimits
 from ssm_vehicle_sim.core.params import STEP_NS, VehicleSimParams
+from ssm_vehicle_sim.core.physical import PhysicalBody
 from ssm_vehicle_sim.core.schedule import Command
 
 __all__ = ['Command', 'Plant', 'PlantOutput', 'yaw_to_quaternion']
@@ -75,7 +79,11 @@ class PlantOutput:
     arm_target: float = 0.0      # latest arm target commanded [rad]
     steer_target: float = 0.0    # latest steering target commanded (before the dead time) [rad]
     drive_command: float = 0.0   # latest drive command [0..1]
-    drift_armed: int = 1         # 1 when the drift trigger may fire (0 after a slip, see friction)
+    drift_armed: int = 1         # 1 when the drift trigger may fire (always since issue 14, see friction)
+    front_normal_load: float = 0.0     # W_f now [N] (constant in the paper model)
+    rear_normal_load: float = 0.0      # W_r now [N]
+    front_friction_limit: float = 0.0  # largest lateral force the front axle can deliver now [N]
+    rear_friction_limit: float = 0.0   # largest lateral force the rear axle can deliver now [N]
 
 
 assert not hasattr(PlantOutput, '__post_init__'), '_new_output would skip __post_init__'
@@ -106,15 +114,21 @@ class Plant:
         self.dynamics = VehicleDynamics(params)
         self.rear_load = params.vehicle.rear_load
         self.friction = FrictionModel(params.friction, params.vehicle.rear_load)
-        self.body = BodyStepper(self.dynamics, self.friction, self.rear_load)
+        c, s = math.cos(ini.theta), math.sin(ini.theta)
+        self.state: State = (ini.x, ini.y, ini.theta, ini.speed * c - ini.lateral_speed * s,
+                             ini.speed * s + ini.lateral_speed * c, ini.yaw_rate)
+        self.physical: PhysicalBody | None = None
+        if params.tyre.model == 'physical':
+            self.physical = PhysicalBody(params, self.state, ini.steer_angle)
+            self.body: BodyStepper | PhysicalBody = self.physical
+        else:
+            self.body = BodyStepper(self.dynamics, self.friction, self.rear_load)
+        self._paper_limits = PaperLimits(params, self.friction.trigger_force)
         self.arm = CameraArm(params.arm_servo, self.dt, ini.arm_angle)
         self.steering = RearSteering(params.steer_servo, self.dt, ini.steer_angle)
         self.drive = ini.drive
         self.arm_target = self.arm.servo.target
         self.steer_target = self.steering.servo.target
-        c, s = math.cos(ini.theta), math.sin(ini.theta)
-        self.state: State = (ini.x, ini.y, ini.theta, ini.speed * c - ini.lateral_speed * s,
-                             ini.speed * s + ini.lateral_speed * c, ini.yaw_rate)
         self.max_speed = sim.max_speed
         self._k = 0
         self._output: PlantOutput | None = None
@@ -179,9 +193,19 @@ class Plant:
         if self._output is not None:
             return self._output
         x, y, th, vx, vy, w = self.state
-        # the fields of dynamics.Evaluation, as the plain tuple evaluate() wraps
-        (_, _, _, front_slip, rear_slip, front_lateral, rear_lateral, drive_force, rear_friction,
-         front_axle_speed, rear_axle_speed, _) = self.dynamics._evaluate(self.state, self.inputs())
+        if self.physical is not None:
+            delta = self.steering.angle
+            e = self.physical.evaluate(self.state, math.cos(delta), math.sin(delta), self.drive)
+            (_, _, _, front_slip, rear_slip, front_lateral, rear_lateral, drive_force, rear_friction,
+             front_axle_speed, rear_axle_speed, _, front_load, rear_load, front_limit,
+             rear_limit) = e[:16]
+            case = self.physical.friction_case(e)
+        else:
+            # the fields of dynamics.Evaluation, as the plain tuple evaluate() wraps
+            (_, _, _, front_slip, rear_slip, front_lateral, rear_lateral, drive_force, rear_friction,
+             front_axle_speed, rear_axle_speed, _) = self.dynamics._evaluate(self.state, self.inputs())
+            case = self.friction.case
+            front_load, rear_load, front_limit, rear_limit = self._paper_limits.at(self.friction)
         c, s = math.cos(th), math.sin(th)
         lf, lr = self.dynamics.l_f, self.dynamics.l_r
         arm, steer = self.arm, self.steering
@@ -194,9 +218,12 @@ class Plant:
             front_lateral_force=front_lateral, rear_lateral_force=rear_lateral,
             rear_friction_force=rear_friction, drive_force=drive_force,
             front_axle_speed=front_axle_speed, rear_axle_speed=rear_axle_speed,
-            friction_case=self.friction.case, drive_enabled=1 if self.drive > 0.0 else 0,
+            friction_case=case, drive_enabled=1 if self.drive > 0.0 else 0,
             k=self._k, front_x=x + lf * c, front_y=y + lf * s, rear_x=x - lr * c, rear_y=y - lr * s,
             arm_angle_true=arm.angle, steer_angle_true=steer.angle,
             arm_target=self.arm_target, steer_target=self.steer_target, drive_command=self.drive,
-            drift_armed=1 if self.friction.armed else 0)
+            drift_armed=1 if self.friction.armed else 0,
+            front_normal_load=front_load, rear_normal_load=rear_load,
+            front_friction_limit=front_limit, rear_friction_limit=rear_limit)
         return self._output
+
