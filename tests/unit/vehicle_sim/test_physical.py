@@ -22,7 +22,7 @@ def test_mu_is_the_curves_own_peak_over_the_measuring_load():
     u1 = -2.146e-5 * 30**4 + 1.824e-3 * 30**3 - 5.923e-2 * 30**2 + 0.958 * 30
     u2 = -2.542e-5 * 30**4 + 2.183e-3 * 30**3 - 7.066e-2 * 30**2 + 1.118 * 30
     assert body.front_mu == pytest.approx(u1 / 3.63, rel=1e-12)    # 2.011
-    assert body.rear_mu == pytest.approx(u2 / 4.12, rel=1e-12)     # 2.015
+    assert body.rear_mu == pytest.approx(u2 / 4.12, rel=1e-12)     # 2.014
 
 
 @pytest.mark.parametrize('speed', [1.0, 2.0])
@@ -67,7 +67,7 @@ def test_shrinking_circle_reaches_mu_g():
     """Constant speed 6 m/s (the harness tows the car: after each step it rescales the CG
     velocity to 6 m/s, and the tyres carry no drive or brake), steering ramped at
     -0.1 rad/s: the lateral acceleration in vehicle axes grows until both axles are at their
-    limits; the largest value is mu g (mu the load-weighted peak, 2.013). H = 0: with the
+    limits; the largest value is mu g (mu the load-weighted peak, 2.012). H = 0: with the
     CG height the steered rear's longitudinal force moves load off the front, which then
     limits first (0.95 mu g at 10 m/s, docs/PHYSICS.md section 10)."""
     v0 = 6.0

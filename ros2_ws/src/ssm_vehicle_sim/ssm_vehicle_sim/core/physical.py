@@ -9,7 +9,7 @@ model), at every RK4 stage (docs/PHYSICS.md section 10):
    ``F_ss = -W u(beta)``, ``u = U_static / W_meas`` (the paper: "the cornering force is
    proportionate to the contact force").
 2. **Friction coefficient** from each curve's own peak: ``mu = U_static(beta_fit_max) / W_meas``
-   (2.011 front, 2.015 rear), so the curve never asks more than ``mu W`` on its own.
+   (2.011 front, 2.014 rear), so the curve never asks more than ``mu W`` on its own.
 3. **Quasi-static load transfer** (``core.loads``): static loads from m g, l_f, l_r; the net
    longitudinal ground force moves ``F_x H / L`` to the rear. Lateral transfer across an
    axle changes no axle force here (both tyres have one slip angle and a force proportional
