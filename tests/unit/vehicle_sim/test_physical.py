@@ -113,3 +113,17 @@ def test_understeer_gradient_matches_the_hand_formula():
         a_y = v * w
         k_meas = (-delta - (lf + lr) * w / v) / a_y
         assert k_meas == pytest.approx(k_hand, rel=0.05), (delta, v, w)
+
+
+def test_two_identical_physical_runs_are_bit_identical():
+    p = params({**PHYSICAL, 'initial.speed': 1.5})
+    runs = []
+    for _ in range(2):
+        plant = Plant(p)
+        outs = []
+        for k in range(400):
+            plant.step(Command(0.0, -0.3 if k > 100 else 0.0, 1.0))
+            outs.append(plant.output())
+        runs.append((outs, plant.physical.lateral))
+    assert runs[0] == runs[1]
+    assert runs[0][0][-1].friction_case == 1 and runs[0][0][-1].rear_normal_load != 4.49

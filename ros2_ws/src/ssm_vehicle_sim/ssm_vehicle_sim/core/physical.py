@@ -25,7 +25,8 @@ model), at every RK4 stage (docs/PHYSICS.md section 10):
 The loads are computed from the force *demand* of the stage (before the circle), which keeps
 the quasi-static transfer explicit (no algebraic loop); when an axle slides the transfer is
 that of the demand. Written as plain floats for speed; not fused like ``body_step`` because
-this model is not the default (about 3x the paper model's cost per step).
+this model is not the default (0.29 ms of CPU per plant step against the paper model's
+0.16 ms, docs/PHYSICS.md section 10).
 """
 from __future__ import annotations
 
