@@ -131,21 +131,23 @@ class PaperLimits:
     Loads: W_f, W_r (constant: the paper has no load transfer). Front: ``tyres x mu_s x``
     the curve's saturation force (the paper gives the front no Coulomb limit). Rear: the
     trigger force ``drift_trigger_mu x W_r`` in case 1 of the variable model (a larger demand
-    starts a drift), else ``tyres x mu_f x`` the
-    curve's saturation force (cases 2 and 3, and the static model).
+    starts a drift), else ``tyres x mu_f x`` the curve's saturation force (cases 2 and 3, and
+    the static model).
+
+    Args:
+        params: validated parameters (``vehicle`` loads, ``tyre`` curves).
+        friction: the plant's friction model (its case table, trigger force and model).
     """
 
-    def __init__(self, params: VehicleSimParams, trigger_force: float) -> None:
-        t, f = params.tyre, params.friction
+    def __init__(self, params: VehicleSimParams, friction: FrictionModel) -> None:
+        t = params.tyre
         front = TyreCurve(t.front_coefficients, t.beta_fit_max).saturation_force
         rear = TyreCurve(t.rear_coefficients, t.beta_fit_max).saturation_force
         self.loads = (params.vehicle.front_load, params.vehicle.rear_load)
-        self.variable = f.model == 'variable'
-        self.trigger_force = trigger_force
-        self.front = {case: t.tyres_per_axle * mu_s * front for case, (mu_s, _, _) in
-                      FrictionModel(f, params.vehicle.rear_load).table.items()}
-        self.rear = {case: t.tyres_per_axle * mu_f * rear for case, (_, mu_f, _) in
-                     FrictionModel(f, params.vehicle.rear_load).table.items()}
+        self.variable = friction.variable
+        self.trigger_force = friction.trigger_force
+        self.front = {case: t.tyres_per_axle * c.mu_s * front for case, c in friction.table.items()}
+        self.rear = {case: t.tyres_per_axle * c.mu_f * rear for case, c in friction.table.items()}
 
     def at(self, friction: FrictionModel) -> tuple[float, float, float, float]:
         """``(W_f, W_r, front limit, rear limit)`` [N] in the present case."""

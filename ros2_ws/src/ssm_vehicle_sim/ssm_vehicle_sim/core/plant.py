@@ -123,7 +123,7 @@ class Plant:
             self.body: BodyStepper | PhysicalBody = self.physical
         else:
             self.body = BodyStepper(self.dynamics, self.friction, self.rear_load)
-        self._paper_limits = PaperLimits(params, self.friction.trigger_force)
+        self._paper_limits = PaperLimits(params, self.friction)
         self.arm = CameraArm(params.arm_servo, self.dt, ini.arm_angle)
         self.steering = RearSteering(params.steer_servo, self.dt, ini.steer_angle)
         self.drive = ini.drive
@@ -226,4 +226,3 @@ class Plant:
             front_normal_load=front_load, rear_normal_load=rear_load,
             front_friction_limit=front_limit, rear_friction_limit=rear_limit)
         return self._output
-
