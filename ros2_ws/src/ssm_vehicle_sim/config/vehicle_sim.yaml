@@ -24,6 +24,7 @@ vehicle_sim:
       front_measuring_load: 3.63   # tyre.model physical: contact force of one tyre at which the front curve (eq. 8) was measured [N]
       rear_measuring_load: 4.12   # tyre.model physical: contact force of one tyre at which the rear curve (eq. 9) was measured [N]
       relaxation_length: 0.03   # tyre.model physical: relaxation length sigma; the lateral force follows its steady value with time constant sigma / |v_long| (about the tyre radius) [m]
+      rear_ackermann: false   # tyre.model physical: steer each rear wheel to its own Ackermann angle tan(d_i) = tan(d_r) / (1 + y_i tan(d_r) / L), y_i = +-tread/2, with its own slip angle, load and friction circle; false: both wheels at the bicycle angle d_r
     friction:
       model: 'variable'   # variable: cases 1-2-3 of Table 3; static: case 1 forever
       case1_mu_s: 0.9   # case 1 (grip): front cornering compensation mu_s

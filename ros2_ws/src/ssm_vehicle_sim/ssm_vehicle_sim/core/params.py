@@ -86,6 +86,10 @@ class TyreParams:
                                      'lateral force follows its steady value with time constant '
                                      'sigma / |v_long| (about the tyre radius)', unit='m',
                                      low=1e-3, high=1.0)
+    rear_ackermann: bool = param(False, 'tyre.model physical: steer each rear wheel to its own '
+                                 'Ackermann angle tan(d_i) = tan(d_r) / (1 + y_i tan(d_r) / L), '
+                                 'y_i = +-tread/2, with its own slip angle, load and friction '
+                                 'circle; false: both wheels at the bicycle angle d_r')
 
 
 @dataclass(frozen=True)

@@ -71,8 +71,9 @@ class PhysicalEvaluation(NamedTuple):
 class PhysicalBody:
     """RK4 substep of the body with the physical tyre model (see module docstring).
 
-    The plant's state stays ``(x, y, theta, vx, vy, omega)``; the two relaxed lateral forces
-    ``(F_f, F_r)`` [N] are kept here in :attr:`lateral` and advanced with every substep.
+    The plant's state stays ``(x, y, theta, vx, vy, omega)``; the relaxed lateral forces
+    ``(F_f, F_r)`` [N] are kept here in :attr:`lateral` and advanced with every substep
+    (``core.ackermann.AckermannBody``: one per rear wheel).
 
     Args:
         params: validated parameters (``vehicle``, ``tyre``, ``motor``, ``friction.speed_epsilon``).
@@ -98,15 +99,21 @@ class PhysicalBody:
         self.drivetrain = DriveTrain(params.motor, v.tyre_radius, self.static_rear)
         self.front_rolling = v.rolling_resistance * self.static_front
         self.rear_rolling = v.rolling_resistance * self.static_rear
-        self.lateral = (0.0, 0.0)
+        self.lateral: tuple[float, ...] = self.zero_lateral()
         e = self._forces(state, math.cos(steer_angle), math.sin(steer_angle), params.initial.drive,
-                         0.0, 0.0)
-        self.lateral = (e[13], e[14])   # steady values: no relaxation transient at t = 0
+                         self.lateral)
+        self.lateral = e[3]   # steady values: no relaxation transient at t = 0
+
+    def zero_lateral(self) -> tuple[float, ...]:
+        """Lateral force states, all zero: ``(F_f, F_r)`` [N]."""
+        return (0.0, 0.0)
 
     # --- forces at one stage ------------------------------------------------------------
-    def _forces(self, state: State, cd: float, sd: float, drive: float, f_lat: float,
-                r_lat: float) -> tuple:
-        """Every force of one stage, as a tuple (see :meth:`evaluate` for the names)."""
+    def _forces(self, state: State, cd: float, sd: float, drive: float,
+                lat: tuple[float, ...]) -> tuple:
+        """``(ax, ay, alpha, steady lateral forces, wheel speeds for the relaxation, values
+        for evaluate)`` at one stage, the tuples in the order of :attr:`lateral`."""
+        f_lat, r_lat = lat
         _, _, th, vx, vy, w = state
         c, s = math.cos(th), math.sin(th)
         cr, sr = c * cd - s * sd, s * cd + c * sd
@@ -144,18 +151,18 @@ class PhysicalBody:
         frx, fry = xr * cr - ur * sr, xr * sr + ur * cr
         m = self.mass
         torque = lf * (c * ffy - s * ffx) - lr * (c * fry - s * frx)
-        return ((ffx + frx) / m, (ffy + fry) / m, torque / self.inertia, beta_f, beta_r,
-                uf, ur, xr, p_long, q_long, w_f, w_r, lim_f, ss_f, ss_r, lim_r,
-                slide_f, slide_r, px, py, qx, qy)
+        return ((ffx + frx) / m, (ffy + fry) / m, torque / self.inertia, (ss_f, ss_r),
+                (p_long, q_long), (beta_f, beta_r, uf, ur, xr, q_long, w_f, w_r, lim_f, lim_r,
+                                   slide_f, slide_r, px, py, qx, qy))
 
-    def _derivative(self, state: State, lat: tuple[float, float], cd: float, sd: float,
-                    drive: float) -> tuple[float, float, float, float, float]:
-        """``(ax, ay, alpha, dF_f/dt, dF_r/dt)`` at a stage."""
-        e = self._forces(state, cd, sd, drive, lat[0], lat[1])
+    def _derivative(self, state: State, lat: tuple[float, ...], cd: float, sd: float,
+                    drive: float) -> tuple[float, float, float, tuple[float, ...]]:
+        """``(ax, ay, alpha, dF/dt of each lateral state)`` at a stage."""
+        e = self._forces(state, cd, sd, drive, lat)
         eps, sigma = self.eps, self.sigma
-        rate_f = max(abs(e[8]), eps) / sigma
-        rate_r = max(abs(e[9]), eps) / sigma
-        return e[0], e[1], e[2], rate_f * (e[13] - lat[0]), rate_r * (e[14] - lat[1])
+        rates = tuple((abs(v) if abs(v) > eps else eps) / sigma * (target - f)
+                      for v, target, f in zip(e[4], e[3], lat))
+        return e[0], e[1], e[2], rates
 
     # --- the plant's interface -------------------------------------------------------------
     def substep(self, state: State, steer_cos: float, steer_sin: float, drive: float,
@@ -163,24 +170,21 @@ class PhysicalBody:
         """One RK4 step of ``h`` [s] of the body and the two lateral force states (``t_ns``
         is not used: nothing here depends on time; same signature as ``BodyStepper``)."""
         x, y, th, vx, vy, w = state
-        f0, r0 = self.lateral
+        lat = self.lateral
         h2 = 0.5 * h
         d = self._derivative
-        k1 = d(state, (f0, r0), steer_cos, steer_sin, drive)
+        k1 = d(state, lat, steer_cos, steer_sin, drive)
         s2 = (x + h2 * vx, y + h2 * vy, th + h2 * w, vx + h2 * k1[0], vy + h2 * k1[1], w + h2 * k1[2])
-        l2 = (f0 + h2 * k1[3], r0 + h2 * k1[4])
-        k2 = d(s2, l2, steer_cos, steer_sin, drive)
+        k2 = d(s2, tuple(f + h2 * r for f, r in zip(lat, k1[3])), steer_cos, steer_sin, drive)
         s3 = (x + h2 * s2[3], y + h2 * s2[4], th + h2 * s2[5],
               vx + h2 * k2[0], vy + h2 * k2[1], w + h2 * k2[2])
-        l3 = (f0 + h2 * k2[3], r0 + h2 * k2[4])
-        k3 = d(s3, l3, steer_cos, steer_sin, drive)
+        k3 = d(s3, tuple(f + h2 * r for f, r in zip(lat, k2[3])), steer_cos, steer_sin, drive)
         s4 = (x + h * s3[3], y + h * s3[4], th + h * s3[5],
               vx + h * k3[0], vy + h * k3[1], w + h * k3[2])
-        l4 = (f0 + h * k3[3], r0 + h * k3[4])
-        k4 = d(s4, l4, steer_cos, steer_sin, drive)
+        k4 = d(s4, tuple(f + h * r for f, r in zip(lat, k3[3])), steer_cos, steer_sin, drive)
         h6 = h / 6.0
-        self.lateral = (f0 + h6 * (k1[3] + 2.0 * (k2[3] + k3[3]) + k4[3]),
-                        r0 + h6 * (k1[4] + 2.0 * (k2[4] + k3[4]) + k4[4]))
+        self.lateral = tuple(f + h6 * (a + 2.0 * (b + c) + e)
+                             for f, a, b, c, e in zip(lat, k1[3], k2[3], k3[3], k4[3]))
         return (x + h6 * (vx + 2.0 * (s2[3] + s3[3]) + s4[3]),
                 y + h6 * (vy + 2.0 * (s2[4] + s3[4]) + s4[4]),
                 th + h6 * (w + 2.0 * (s2[5] + s3[5]) + s4[5]),
@@ -192,14 +196,21 @@ class PhysicalBody:
                  drive: float) -> PhysicalEvaluation:
         """Accelerations, delivered forces, loads and limits at ``state`` with the present
         lateral force states."""
-        e = self._forces(state, steer_cos, steer_sin, drive, self.lateral[0], self.lateral[1])
-        (ax, ay, alpha, beta_f, beta_r, uf, ur, xr, _, q_long, w_f, w_r, lim_f, _, _, lim_r,
-         slide_f, slide_r, px, py, qx, qy) = e
+        e = self._forces(state, steer_cos, steer_sin, drive, self.lateral)
+        ax, ay, alpha = e[0], e[1], e[2]
+        (beta_f, beta_r, uf, ur, xr, q_long, w_f, w_r, lim_f, lim_r,
+         slide_f, slide_r, px, py, qx, qy) = e[5]
         lifted = (wheel_loads(w_f, uf, self.cg_height, self.tread).lifted
                   or wheel_loads(w_r, ur, self.cg_height, self.tread).lifted)
         return PhysicalEvaluation(ax, ay, alpha, beta_f, beta_r, uf, ur, xr, 0.0,
                                   math.sqrt(px * px + py * py), math.sqrt(qx * qx + qy * qy),
                                   q_long, w_f, w_r, lim_f, lim_r, slide_f, slide_r, lifted)
+
+    def steady_lateral(self, state: State, steer_cos: float, steer_sin: float,
+                       drive: float) -> tuple[float, ...]:
+        """The steady lateral forces [N] the relaxation drives :attr:`lateral` towards at
+        ``state`` (the loads transferred by the present lateral forces)."""
+        return self._forces(state, steer_cos, steer_sin, drive, self.lateral)[3]
 
     def friction_case(self, evaluation: PhysicalEvaluation) -> int:
         """``friction_case`` to report: 3 (slide) when either axle is at its limit, else 1."""

@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from ssm_vehicle_sim.core.ackermann import AckermannBody
 from ssm_vehicle_sim.core.actuators import CameraArm, RearSteering
 from ssm_vehicle_sim.core.body_step import BodyStepper
 from ssm_vehicle_sim.core.dynamics import Inputs, State, VehicleDynamics
@@ -119,7 +120,8 @@ class Plant:
                              ini.speed * s + ini.lateral_speed * c, ini.yaw_rate)
         self.physical: PhysicalBody | None = None
         if params.tyre.model == 'physical':
-            self.physical = PhysicalBody(params, self.state, ini.steer_angle)
+            body_class = AckermannBody if params.tyre.rear_ackermann else PhysicalBody
+            self.physical = body_class(params, self.state, ini.steer_angle)
             self.body: BodyStepper | PhysicalBody = self.physical
         else:
             self.body = BodyStepper(self.dynamics, self.friction, self.rear_load)
