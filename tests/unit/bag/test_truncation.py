@@ -21,7 +21,15 @@ from bag_synth import Synth, messages_in, write_synth_bag
 
 #: offset [bytes] of the first chunk: the 8-byte magic, then the header record (opcode 1 byte,
 #: length 8 bytes, then the profile 'ros2' and the library name, each a 4-byte length + text)
-FIRST_CHUNK = 8 + 1 + 8 + (4 + len('ros2')) + (4 + len(MCAP_LIBRARY.encode()))
+#: end of the MCAP header: the writer puts the schema and channel records here, before any chunk
+DEFINITIONS = 8 + 1 + 8 + (4 + len('ros2')) + (4 + len(MCAP_LIBRARY.encode()))
+
+
+def _first_chunk(mcap_path) -> int:
+    """Offset [B] of the first chunk record of an intact MCAP file (from its chunk index)."""
+    from mcap.reader import SeekingReader
+    with open(mcap_path, 'rb') as f:
+        return min(c.chunk_start_offset for c in SeekingReader(f).get_summary().chunk_indexes)
 
 
 @pytest.fixture(autouse=True)
@@ -320,10 +328,12 @@ def test_lost_first_messages_are_reported_by_check_and_repair(intact, tmp_path):
     # whose first chunk was lost looked complete
     src, original = intact
     d, mcap_path, data = _copied(src, tmp_path)
-    data[FIRST_CHUNK:FIRST_CHUNK + 4096] = bytes(4096)  # zeros over the first chunk's header
+    first = _first_chunk(mcap_path)
+    assert first > DEFINITIONS  # the definitions come first, outside the chunks
+    data[first:first + 4096] = bytes(4096)  # zeros over the first chunk's header
     mcap_path.write_bytes(bytes(data))
     report = repair(d)
-    assert report.rewritten and report.skipped_ranges[0][0] == FIRST_CHUNK
+    assert report.rewritten and report.skipped_ranges[0][0] == first
     assert report.topics['/clock'].missing > 0 and report.topics['/clock'].first_ns > 0
     out = subprocess.run([sys.executable, '-m', 'ssm_bag.cli', 'check', str(d)],
                          capture_output=True, text=True, timeout=60)
@@ -337,7 +347,7 @@ def test_messages_whose_channel_definitions_were_lost_are_counted(intact, tmp_pa
     (d / 'metadata.yaml').unlink()
     mcap_path = d / 'bag_0.mcap'
     data = bytearray(mcap_path.read_bytes())
-    data[FIRST_CHUNK:FIRST_CHUNK + 4096] = bytes(4096)  # the first chunk, which defines the channels
+    data[DEFINITIONS:DEFINITIONS + 4096] = bytes(4096)  # the schema and channel records
     mcap_path.write_bytes(bytes(data[:len(data) // 2]))  # and no index: a killed recorder
     report = repair(d)
     assert report.unattributed > 0 and report.messages == 0

@@ -1,7 +1,8 @@
 """One run's data as the analysis needs it, loaded from a bag in two passes.
 
-``load_run(path)`` deserialises the plant's ground truth, the controller log and the mocap
-markers (whichever are present) and reads the log times of every topic for the counts.
+``load_run(path)`` reads the plant's ground truth, the controller log and the mocap markers
+(whichever are present) in one pass over their chunks, decoded in bulk (``ssm_bag.arrays``),
+and the log times of every topic from the bag's message indexes for the counts.
 Vehicle geometry (``l_f``, ``l_r``) and course geometry (``course.radius``,
 ``course.straight_length``, ``course.start_x``, ``course.start_y``) come from the bag's
 metadata custom_data when present, else the paper's defaults.
@@ -77,7 +78,7 @@ def load_run(path: Path | str, name: str | None = None) -> Run:
     b = bagmod.open_bag(path)
     counts = b.counts()
     have = {t for t, n in counts.items() if n > 0}
-    b.preload([t for t in (ODOM, JOINTS, TYRE, LOG, MARKERS) if t in have])
+    b.load_raw([t for t in (ODOM, JOINTS, TYRE, LOG, MARKERS) if t in have])
     times = b.log_times()
     ends = [int(times[t].max()) for t in (CLOCK, ODOM) if t in times and len(times[t])]
     custom = b.custom_data

@@ -9,8 +9,11 @@
     log = bag.named_scalars(b, '/ssm/controller/log')   # {'t_ns': ..., 'steer_error': ...}
     mk = bag.markers(b)              # mk.t_ns, mk.front (N, 3), mk.rear (N, 3), NaN occluded
 
-Messages are deserialised with rosbags (typestore ``Stores.ROS2_JAZZY``); times are the bag's
-log times, which the recorder sets to the sim-time stamps [ns]. A damaged bag (no
+Reads go through the MCAP chunk and message indexes (``ssm_bag.index_read``): only the chunks
+that hold the topic are read, and ``bag.raw(topic)`` gives a topic's bytes and log times as
+numpy arrays, which ``ssm_bag.arrays`` decodes in bulk. ``read`` / ``messages`` deserialise
+with rosbags (typestore ``Stores.ROS2_JAZZY``); times are the bag's log times, which the
+recorder sets to the sim-time stamps [ns], in log-time order (ties in file order). A damaged bag (no
 metadata.yaml, truncated or unindexed MCAP, undecodable record) raises a ``BagError``
 subclass naming ``scripts/bag repair BAG``; an absent topic raises ``TopicNotFoundError``
 listing the topics there are. Nothing here waits on anything: reads end or raise.
@@ -29,6 +32,7 @@ from mcap.exceptions import McapError
 from mcap.reader import SeekingReader
 from mcap.summary import Summary
 
+from ssm_bag.index_read import ChunkError, IndexedFile, RawTopic
 from ssm_bag.writer import deserialize, typestore
 from ssm_bag.errors import (BagCorruptError, BagNotFoundError, BagTruncatedError,
                               MetadataInvalidError, MetadataMissingError, SummaryMissingError,
@@ -195,7 +199,9 @@ class Bag:
         assert stats is not None
         self._counts = {ch.topic: stats.channel_message_counts.get(cid, 0)
                         for cid, ch in summary.channels.items()}
+        self._cids = {ch.topic: cid for cid, ch in summary.channels.items()}
         self._cache: dict[str, tuple[np.ndarray, list[Any]]] = {}
+        self._raw: dict[str, RawTopic] = {}
 
     def __repr__(self) -> str:
         return f'Bag({str(self.path)!r}, {sum(self._counts.values())} messages)'
@@ -266,11 +272,49 @@ class Bag:
                                       f'{repair_hint(self.path)}')
         return n
 
+    def _indexed(self, work):
+        """Run ``work(IndexedFile)``, turning damage into ``BagCorruptError``."""
+        try:
+            with IndexedFile(self.mcap_path, self.summary) as f:
+                return work(f)
+        except ChunkError as exc:
+            raise BagCorruptError(f'{self.mcap_path}: {exc}; {repair_hint(self.path)}') from exc
+        except (ValueError, OverflowError) as exc:  # mmap of an emptied file, bad offsets
+            raise BagCorruptError(f'{self.mcap_path}: the index does not fit the file ({exc}); '
+                                  f'{repair_hint(self.path)}') from exc
+
+    def raw(self, topic: str) -> RawTopic:
+        """Every message of ``topic`` as arrays: log times [ns] and the serialized bytes
+        (``ssm_bag.index_read.RawTopic``), in log-time order. Cached."""
+        self.load_raw([topic])
+        return self._raw[topic]
+
+    def load_raw(self, topics: Iterable[str]) -> None:
+        """Read several topics into the ``raw`` cache in one pass over their chunks."""
+        want = [t for t in topics if t not in self._raw]
+        for t in want:
+            self.require(t)
+        if want:
+            got = self._indexed(lambda f: f.read_many([self._cids[t] for t in want]))
+            self._raw.update({t: got[self._cids[t]] for t in want})
+
     def read_raw(self, topic: str) -> Iterator[tuple[int, bytes]]:
-        """Yield ``(t_ns, serialized CDR bytes)`` of ``topic`` in log-time order."""
+        """Yield ``(t_ns, serialized CDR bytes)`` of ``topic`` in log-time order (one chunk
+        in memory at a time)."""
         self.require(topic)
-        for _, t, data in self._iter([topic]):
-            yield t, data
+        if topic in self._raw:
+            raw = self._raw[topic]
+            for i, t in enumerate(raw.t_ns.tolist()):
+                yield t, raw.message(i)
+            return
+        try:  # the file stays open while the caller iterates
+            with IndexedFile(self.mcap_path, self.summary) as f:
+                yield from f.iter_messages(self._cids[topic])
+        except ChunkError as exc:
+            raise BagCorruptError(f'{self.mcap_path}: {exc}; {repair_hint(self.path)}') from exc
+        except (ValueError, OverflowError) as exc:
+            raise BagCorruptError(f'{self.mcap_path}: the index does not fit the file ({exc}); '
+                                  f'{repair_hint(self.path)}') from exc
 
     def read(self, topic: str) -> Iterator[tuple[int, Any]]:
         """Yield ``(t_ns, message)`` of ``topic``, deserialised with rosbags."""
@@ -279,22 +323,19 @@ class Bag:
             yield from zip(self._cache[topic][0].tolist(), self._cache[topic][1])
             return
         msgtype = self._types[topic]
-        for _, t, data in self._iter([topic]):
+        for t, data in self.read_raw(topic):
             yield t, self._decode(data, msgtype, topic)
 
     def preload(self, topics: Iterable[str]) -> None:
-        """Deserialise several topics in one pass over the file and keep them cached."""
+        """Deserialise several topics (rosbags, one message at a time) and keep them cached."""
         want = [t for t in topics if t not in self._cache]
         for t in want:
             self.require(t)
-        if not want:
-            return
-        got: dict[str, tuple[list[int], list[Any]]] = {t: ([], []) for t in want}
-        for topic, t, data in self._iter(want):
-            got[topic][0].append(t)
-            got[topic][1].append(self._decode(data, self._types[topic], topic))
-        for topic, (times, msgs) in got.items():
-            self._cache[topic] = (np.array(times, dtype=np.int64), msgs)
+        for topic in want:
+            raw = self.raw(topic)
+            msgtype = self._types[topic]
+            self._cache[topic] = (raw.t_ns, [self._decode(raw.message(i), msgtype, topic)
+                                             for i in range(len(raw))])
 
     def messages(self, topic: str) -> tuple[np.ndarray, list[Any]]:
         """All of ``topic``: log times [ns] (int64 array) and messages (cached)."""
@@ -302,14 +343,14 @@ class Bag:
         return self._cache[topic]
 
     def log_times(self, topics: Iterable[str] | None = None) -> dict[str, np.ndarray]:
-        """Log times [ns] of every message per topic, in file order, without deserialising."""
+        """Log times [ns] of every message per topic, in log-time order, from the message
+        indexes (no message is read)."""
         names = sorted(self._types) if topics is None else list(topics)
         for t in names:
             self.require(t)
-        out: dict[str, list[int]] = {t: [] for t in names}
-        for topic, t, _ in self._iter(names):
-            out[topic].append(t)
-        return {t: np.array(v, dtype=np.int64) for t, v in out.items()}
+        return self._indexed(lambda f: {
+            t: self._raw[t].t_ns if t in self._raw else f.log_times(self._cids[t])
+            for t in names})
 
 
 def open_bag(path: Path | str, *, require_metadata: bool = True) -> Bag:

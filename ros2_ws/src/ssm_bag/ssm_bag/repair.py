@@ -138,7 +138,7 @@ def repair(bag_dir: Path | str, *, force: bool = False) -> RepairReport:
     if tmp.exists():
         shutil.rmtree(tmp)
     writer = BagWriter(tmp / bag_dir.name, custom_data=custom, max_chunk_bytes=4 << 20,
-                       max_chunk_age_s=1e9)
+                       max_chunk_age_s=1e9, compression='zstd')
     recs, gap = {}, {}
     for cid, ch in channels.items():
         msgtype = schemas[ch.schema_id].name if ch.schema_id in schemas else None

@@ -10,9 +10,13 @@ Layout and fields follow what rosbag2 (Jazzy) writes with the mcap storage plugi
   (RIHS01); at close a metadata record ``rosbag2`` / ``serialized_metadata``.
 * ``<bag>/metadata.yaml``: rosbag2 metadata version 9, storage identifier ``mcap``.
 
+Chunks (``ssm_bag.chunks``): each image topic (``OWN_CHUNK_TYPES``) is written in chunks
+of its own, every other topic shares the ``main`` chunks, so that a reader of odometry never
+reads or decompresses a camera frame. Chunk compression ``none``, ``zstd`` or ``lz4``.
+
 Crash safety: a chunk is closed and handed to the OS when it holds ``max_chunk_bytes`` or
-when its oldest message is ``max_chunk_age_s`` wall seconds old, so a killed recorder loses
-at most that much; ``scripts/bag repair`` recovers the rest.
+when its oldest message is ``max_chunk_age_s`` wall seconds old, per stream, so a killed
+recorder loses at most that much of each stream; ``scripts/bag repair`` recovers the rest.
 """
 from __future__ import annotations
 
@@ -22,9 +26,9 @@ from pathlib import Path
 from typing import Any, Callable, Iterable, Literal
 
 import yaml
-from mcap.writer import CompressionType, Writer
 from rosbags.typesys import Stores, get_typestore
 
+from ssm_bag.chunks import COMPRESSIONS, StreamChunkWriter
 from ssm_bag.errors import BagWriteError
 from ssm_common.topics import TopicSpec
 
@@ -32,7 +36,11 @@ from ssm_common.topics import TopicSpec
 REPORT_NAME = 'recording_report.json'
 
 INFINITE = {'sec': 9223372036, 'nsec': 854775807}  # RMW_DURATION_INFINITE as rosbag2 writes it
-MCAP_LIBRARY = 'ssm_bag.writer (mcap-python)'
+MCAP_LIBRARY = 'ssm_bag.writer (mcap-python records)'
+#: message types written in chunks of their own (one stream per topic): the large ones
+OWN_CHUNK_TYPES = frozenset({'sensor_msgs/msg/Image', 'sensor_msgs/msg/CompressedImage',
+                             'sensor_msgs/msg/PointCloud2'})
+MAIN_STREAM = 'main'
 _TYPESTORE = None
 
 
@@ -83,6 +91,7 @@ class TopicRecord:
 
     spec: TopicSpec
     channel_id: int
+    stream: str = MAIN_STREAM
     count: int = 0
     first_ns: int | None = None
     last_ns: int | None = None
@@ -135,21 +144,23 @@ class BagWriter:
         bag_dir: directory to create (must not exist, or be empty).
         max_chunk_bytes: close a chunk once it holds this many bytes [B].
         max_chunk_age_s: close a chunk once its oldest message is this old, wall time [s].
-        compression: ``none`` or ``zstd`` (per chunk, inside the MCAP file).
+        compression: ``none``, ``zstd`` or ``lz4`` (per chunk, inside the MCAP file).
         custom_data: string pairs for metadata.yaml's ``custom_data`` (e.g. ``l_f``).
         wall_clock: monotonic wall clock [s] (injectable for tests).
     """
 
     def __init__(self, bag_dir: Path | str, *, max_chunk_bytes: int = 1 << 20,
-                 max_chunk_age_s: float = 0.5, compression: Literal['none', 'zstd'] = 'none',
+                 max_chunk_age_s: float = 0.5,
+                 compression: Literal['none', 'zstd', 'lz4'] = 'none',
                  custom_data: dict[str, str] | None = None,
                  wall_clock: Callable[[], float] = time.monotonic) -> None:
         self.bag_dir = Path(bag_dir)
         if self.bag_dir.exists() and (not self.bag_dir.is_dir() or any(self.bag_dir.iterdir())):
             raise BagWriteError(f'{self.bag_dir} exists and is not an empty directory; '
                                 'refusing to overwrite a recording')
-        if compression not in ('none', 'zstd'):
-            raise BagWriteError(f'compression {compression!r} is not one of none, zstd')
+        if compression not in COMPRESSIONS:
+            raise BagWriteError(f'compression {compression!r} is not one of '
+                                f'{", ".join(COMPRESSIONS)}')
         self.bag_dir.mkdir(parents=True, exist_ok=True)
         self.mcap_path = self.bag_dir / f'{self.bag_dir.name}_0.mcap'
         self.compression = compression
@@ -158,14 +169,12 @@ class BagWriter:
         self._max_age = float(max_chunk_age_s)
         self._wall = wall_clock
         self._stream = self.mcap_path.open('xb')
-        self._mcap = Writer(self._stream, chunk_size=2 * self._max_bytes + (1 << 16),
-                            compression=CompressionType.ZSTD if compression == 'zstd'
-                            else CompressionType.NONE)
-        self._mcap.start(profile='ros2', library=MCAP_LIBRARY)
+        self._mcap = StreamChunkWriter(self._stream, compression, profile='ros2',
+                                       library=MCAP_LIBRARY)
         self._schemas: dict[str, int] = {}
         self.topics: dict[str, TopicRecord] = {}
-        self._pending = 0
-        self._pending_since: float | None = None
+        #: wall time [s] at which each stream's open chunk got its first message
+        self._pending_since: dict[str, float] = {}
         self.chunks_flushed = 0
         self.closed = False
 
@@ -185,41 +194,48 @@ class BagWriter:
         meta = {'offered_qos_profiles': yaml.safe_dump([qos_profile(spec)], sort_keys=False),
                 'topic_type_hash': ts.hash_rihs01(spec.msgtype)}
         cid = self._mcap.register_channel(spec.name, 'cdr', self._schemas[spec.msgtype], meta)
-        rec = TopicRecord(spec, cid)
+        rec = TopicRecord(spec, cid, spec.name if spec.msgtype in OWN_CHUNK_TYPES
+                          else MAIN_STREAM)
         self.topics[spec.name] = rec
         return rec
 
     def write(self, rec: TopicRecord, t_ns: int, data: bytes | memoryview) -> None:
         """Append one serialized message with log time = publish time = ``t_ns`` [ns]."""
-        self._check_open()
-        self._mcap.add_message(rec.channel_id, t_ns, bytes(data), t_ns, rec.count)
+        if self.closed:
+            self._check_open()
+        stream = rec.stream
+        size = self._mcap.add_message(stream, rec.channel_id, t_ns, data, rec.count)
         rec.count += 1
         if rec.first_ns is None:
             rec.first_ns = t_ns
-        rec.last_ns = t_ns if rec.last_ns is None else max(rec.last_ns, t_ns)
-        self._pending += len(data) + 31  # message record overhead
-        if self._pending_since is None:
-            self._pending_since = self._wall()
-        if self._pending >= self._max_bytes:
-            self.flush()
-        else:
+        if rec.last_ns is None or t_ns > rec.last_ns:
+            rec.last_ns = t_ns
+        now = self._wall()
+        since = self._pending_since.setdefault(stream, now)
+        if size >= self._max_bytes:
+            self._close_chunk(stream)
+        elif now - since >= self._max_age:
             self.maybe_flush()
 
+    def _close_chunk(self, stream: str) -> None:
+        if self._mcap.close_chunk(stream):
+            self.chunks_flushed += 1
+        self._pending_since.pop(stream, None)
+
     def maybe_flush(self) -> bool:
-        """Close the open chunk if its oldest message is older than ``max_chunk_age_s``."""
-        if self._pending_since is not None and self._wall() - self._pending_since >= self._max_age:
-            self.flush()
-            return True
-        return False
+        """Close every open chunk whose oldest message is older than ``max_chunk_age_s``."""
+        now = self._wall()
+        old = [s for s, t in self._pending_since.items() if now - t >= self._max_age]
+        for stream in old:
+            self._close_chunk(stream)
+        return bool(old)
 
     def flush(self) -> None:
-        """Close the open chunk and hand everything written so far to the OS."""
+        """Close every open chunk and hand everything written so far to the OS."""
         self._check_open()
-        if self._pending:
-            self.chunks_flushed += 1
-        self._mcap.flush()
-        self._pending = 0
-        self._pending_since = None
+        for stream in list(self._pending_since):
+            self._close_chunk(stream)
+        self._stream.flush()
 
     def close(self) -> Path:
         """Write the MCAP summary and metadata.yaml; return the metadata path. Idempotent."""

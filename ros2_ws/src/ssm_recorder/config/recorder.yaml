@@ -17,7 +17,7 @@ recorder:
     progress_period_steps: 10
     max_chunk_bytes: 1048576
     max_chunk_age: 0.5
-    compression: none
+    compression: zstd
     drain_timeout: 2.0
     wait_for_publishers: true
     executor: events

@@ -1,0 +1,233 @@
+"""An MCAP writer with one open chunk per *stream*, so that large and small messages never
+share a chunk.
+
+Why not ``mcap.writer.Writer``: it keeps a single open chunk, so the 16 kB camera frames of
+every millisecond sit in the same chunks as the odometry, and a reader of odometry must read
+(and, with compression, decompress) every image byte. MCAP allows any chunking (chunks may
+overlap in time; the chunk and message indexes say what is where), so here each stream has
+its own chunk: ``BagWriter`` puts each image topic in a stream of its own and everything else
+in one ``main`` stream. The records themselves are mcap-python's (``mcap.records``); only the
+message record, written once per message on the recorder's hot path, is packed here in one
+``struct`` call (the same bytes as ``mcap.records.Message.write``).
+
+Layout written: magic, header, then schemas and channels (in the data section, outside any
+chunk, so that every chunk that reaches the disk can be attributed even if the file is cut),
+then chunks, each followed by its message index records; at ``finish`` the data end, a
+summary (schemas, channels, statistics, chunk indexes, metadata indexes), summary offsets,
+footer (with the summary CRC) and magic. Crash safety: a chunk, once closed, is written and
+handed to the OS (``flush``) at once.
+"""
+from __future__ import annotations
+
+import struct
+import zlib
+from collections import defaultdict
+from dataclasses import dataclass, field
+from typing import BinaryIO, Callable
+
+from mcap.data_stream import RecordBuilder
+from mcap.opcode import Opcode
+from mcap.records import (Channel, Chunk, ChunkIndex, DataEnd, Footer, Header, MessageIndex,
+                          Metadata, MetadataIndex, Schema, Statistics, SummaryOffset)
+
+MAGIC = b'\x89MCAP0\r\n'
+#: message record: opcode, record length, channel id, sequence, log time, publish time
+_MESSAGE_HEAD = struct.Struct('<BQHIQQ')
+_MESSAGE_FIXED = 2 + 4 + 8 + 8
+COMPRESSIONS = ('none', 'zstd', 'lz4')
+#: zstd level of the chunks: 1 compresses the mostly black camera frames ~25x at a few
+#: ms per MB (level 3, zstd's default, gains a few % for about twice the CPU)
+ZSTD_LEVEL = 1
+
+
+def compressor(name: str) -> tuple[str, Callable[[bytes], bytes]]:
+    """The MCAP compression string and the function of ``name`` (one of ``COMPRESSIONS``)."""
+    if name == 'zstd':
+        import zstandard
+        return 'zstd', zstandard.ZstdCompressor(level=ZSTD_LEVEL).compress
+    if name == 'lz4':
+        import lz4.frame
+        return 'lz4', lz4.frame.compress
+    if name == 'none':
+        return '', bytes
+    raise ValueError(f'compression {name!r} is not one of {", ".join(COMPRESSIONS)}')
+
+
+@dataclass
+class _OpenChunk:
+    """The records of one stream's open chunk and their message indexes."""
+
+    records: bytearray = field(default_factory=bytearray)
+    index: dict[int, list[tuple[int, int]]] = field(default_factory=dict)
+    start: int = 0
+    end: int = 0
+    count: int = 0
+
+
+class StreamChunkWriter:
+    """Write an MCAP file with one open chunk per stream (see the module docstring).
+
+    Args:
+        stream: binary file opened for writing (kept open by ``finish``).
+        compression: one of ``COMPRESSIONS``.
+        profile, library: the header's fields.
+    """
+
+    def __init__(self, stream: BinaryIO, compression: str = 'none', *, profile: str = '',
+                 library: str = '') -> None:
+        self._out = stream
+        self._compression, self._compress = compressor(compression)
+        self._schemas: dict[int, Schema] = {}
+        self._channels: dict[int, Channel] = {}
+        self._chunks: dict[str, _OpenChunk] = {}
+        self._chunk_indexes: list[ChunkIndex] = []
+        self._metadata_indexes: list[MetadataIndex] = []
+        self._counts: dict[int, int] = defaultdict(int)
+        self._start_time: int | None = None
+        self._end_time = 0
+        self._metadata_count = 0
+        rb = RecordBuilder()
+        Header(profile=profile, library=library).write(rb)
+        self._out.write(MAGIC + rb.end())
+
+    # --- definitions and messages -------------------------------------------------------
+    def register_schema(self, name: str, encoding: str, data: bytes) -> int:
+        """Add a schema record; return its id."""
+        sid = len(self._schemas) + 1
+        self._schemas[sid] = schema = Schema(id=sid, name=name, encoding=encoding, data=data)
+        self._write_records([schema])
+        return sid
+
+    def register_channel(self, topic: str, message_encoding: str, schema_id: int,
+                         metadata: dict[str, str]) -> int:
+        """Add a channel record; return its id."""
+        cid = len(self._channels) + 1
+        self._channels[cid] = channel = Channel(id=cid, topic=topic, schema_id=schema_id,
+                                                message_encoding=message_encoding,
+                                                metadata=dict(metadata))
+        self._write_records([channel])
+        return cid
+
+    def add_message(self, stream: str, channel_id: int, log_time: int, data: bytes,
+                    sequence: int) -> int:
+        """Append a message (publish time = log time) to ``stream``'s open chunk; return the
+        size of that chunk's records [B]."""
+        chunk = self._chunks.get(stream)
+        if chunk is None:
+            chunk = self._chunks[stream] = _OpenChunk()
+        records = chunk.records
+        offset = len(records)
+        records += _MESSAGE_HEAD.pack(Opcode.MESSAGE, _MESSAGE_FIXED + len(data), channel_id,
+                                      sequence & 0xFFFFFFFF, log_time, log_time)
+        records += data
+        entries = chunk.index.get(channel_id)
+        if entries is None:
+            entries = chunk.index[channel_id] = []
+        entries.append((log_time, offset))
+        if chunk.count == 0:
+            chunk.start = chunk.end = log_time
+        elif log_time < chunk.start:
+            chunk.start = log_time
+        elif log_time > chunk.end:
+            chunk.end = log_time
+        chunk.count += 1
+        self._counts[channel_id] += 1
+        return len(records)
+
+    def add_metadata(self, name: str, data: dict[str, str]) -> None:
+        """Add a metadata record (after closing every open chunk)."""
+        self.close_all()
+        offset = self._out.tell()
+        rb = RecordBuilder()
+        Metadata(name=name, metadata=data).write(rb)
+        self._out.write(rb.end())
+        self._metadata_indexes.append(MetadataIndex(offset=offset, length=rb.count, name=name))
+        self._metadata_count += 1
+
+    # --- chunks --------------------------------------------------------------------------
+    def streams(self) -> list[str]:
+        """The streams that have an open chunk with messages."""
+        return [s for s, c in self._chunks.items() if c.count]
+
+    def close_chunk(self, stream: str) -> bool:
+        """Write ``stream``'s open chunk and its message indexes, hand them to the OS; return
+        whether there was one."""
+        chunk = self._chunks.pop(stream, None)
+        if chunk is None or chunk.count == 0:
+            return False
+        raw = bytes(chunk.records)
+        data = self._compress(raw)
+        start = self._out.tell()
+        rb = RecordBuilder()
+        Chunk(message_start_time=chunk.start, message_end_time=chunk.end,
+              uncompressed_size=len(raw), uncompressed_crc=zlib.crc32(raw),
+              compression=self._compression, data=data).write(rb)
+        chunk_length = rb.count
+        offsets = {}
+        for cid, entries in chunk.index.items():
+            offsets[cid] = start + rb.count
+            MessageIndex(channel_id=cid, records=entries).write(rb)
+        total = rb.count
+        self._out.write(rb.end())
+        self._out.flush()
+        self._chunk_indexes.append(ChunkIndex(
+            message_start_time=chunk.start, message_end_time=chunk.end,
+            chunk_start_offset=start, chunk_length=chunk_length,
+            message_index_offsets=offsets, message_index_length=total - chunk_length,
+            compression=self._compression, compressed_size=len(data),
+            uncompressed_size=len(raw)))
+        if self._start_time is None or chunk.start < self._start_time:
+            self._start_time = chunk.start
+        self._end_time = max(self._end_time, chunk.end)
+        return True
+
+    def close_all(self) -> int:
+        """Close every open chunk; return how many were written."""
+        return sum(self.close_chunk(s) for s in list(self._chunks))
+
+    # --- end -----------------------------------------------------------------------------
+    def finish(self) -> None:
+        """Close the open chunks, write data end, summary, footer and magic."""
+        self.close_all()
+        rb = RecordBuilder()
+        DataEnd(data_section_crc=0).write(rb)
+        self._out.write(rb.end())
+        summary_start = self._out.tell()
+        summary = RecordBuilder()
+        offsets: list[SummaryOffset] = []
+
+        def group(opcode: Opcode, records: list) -> None:
+            begin = summary.count
+            for r in records:
+                r.write(summary)
+            offsets.append(SummaryOffset(group_opcode=opcode, group_start=summary_start + begin,
+                                         group_length=summary.count - begin))
+
+        group(Opcode.SCHEMA, list(self._schemas.values()))
+        group(Opcode.CHANNEL, list(self._channels.values()))
+        group(Opcode.STATISTICS, [Statistics(
+            message_count=sum(self._counts.values()), schema_count=len(self._schemas),
+            channel_count=len(self._channels), attachment_count=0,
+            metadata_count=self._metadata_count, chunk_count=len(self._chunk_indexes),
+            message_start_time=self._start_time or 0, message_end_time=self._end_time,
+            channel_message_counts=dict(self._counts))])
+        group(Opcode.CHUNK_INDEX, self._chunk_indexes)
+        group(Opcode.METADATA_INDEX, self._metadata_indexes)
+        summary_offset_start = summary_start + summary.count
+        for o in offsets:
+            o.write(summary)
+        body = summary.end()
+        crc = zlib.crc32(struct.pack('<BQQQ', Opcode.FOOTER, 8 + 8 + 4, summary_start,
+                                     summary_offset_start), zlib.crc32(body))
+        rb = RecordBuilder()
+        Footer(summary_start=summary_start, summary_offset_start=summary_offset_start,
+               summary_crc=crc).write(rb)
+        self._out.write(body + rb.end() + MAGIC)
+        self._out.flush()
+
+    def _write_records(self, records: list) -> None:
+        rb = RecordBuilder()
+        for r in records:
+            r.write(rb)
+        self._out.write(rb.end())
+        self._out.flush()  # definitions reach the disk before any chunk that needs them

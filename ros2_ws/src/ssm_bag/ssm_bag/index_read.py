@@ -1,0 +1,316 @@
+"""Read chosen topics of an MCAP file in bulk, through its chunk and message indexes.
+
+Why not ``mcap.reader.SeekingReader.iter_messages``: it breaks up every chunk that holds a
+wanted topic into Python record objects and orders all messages through a heap, about
+2 million comparisons for a 20 s bag; the analysis needs a few topics as arrays. Here:
+
+* only the chunks whose chunk index lists a wanted channel are read (with ``ssm_bag.writer``'s
+  layout the camera frames are in chunks of their own, so odometry readers skip them);
+* the message index records after each chunk give every message's log time and offset as
+  one ``numpy.frombuffer``; the payloads are cut out of the (decompressed, CRC-checked)
+  chunk with numpy, as rows of a 2-D array when all messages of the topic have one size;
+* log times alone (``log_times``) need no chunk at all, only the message indexes;
+* the order is the one ``iter_messages`` gives: by log time, ties in file order (a stable
+  sort of the file order), skipped when the file order is already sorted.
+
+The message index is trusted only as far as it agrees with the chunk: every entry must point
+at a message record of its channel with its log time, inside the chunk, and the counts must
+add up to the summary's statistics; a chunk that fails is read record by record instead, so a damaged index costs time, never messages. A
+chunk that cannot be decompressed or fails its CRC raises ``ChunkError``.
+"""
+from __future__ import annotations
+
+import mmap
+import struct
+import zlib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from mcap.summary import Summary
+
+_MESSAGE_OPCODE = 0x05
+_INDEX_OPCODE = 0x07
+_PAYLOAD_AT = 1 + 8 + 2 + 4 + 8 + 8  # opcode, length, channel, sequence, log and publish time
+_INDEX_HEAD = struct.Struct('<BQHI')   # opcode, record length, channel id, array byte length
+_CHUNK_HEAD = struct.Struct('<BQQQQII')  # opcode, length, start, end, size, crc, compression
+
+
+class ChunkError(ValueError):
+    """A chunk cannot be read: cut short, not decompressible, or it fails its CRC."""
+
+
+@dataclass
+class RawTopic:
+    """Every message of one topic: log times [ns] and payloads, in log-time order.
+
+    Attributes:
+        t_ns: int64 log times (sorted; ties in file order).
+        payload: uint8 buffer holding the serialized messages.
+        starts, lengths: int64 offset into ``payload`` and size [B] of message i.
+    """
+
+    t_ns: np.ndarray
+    payload: np.ndarray
+    starts: np.ndarray
+    lengths: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.t_ns)
+
+    def message(self, i: int) -> bytes:
+        """The serialized bytes of message ``i``."""
+        s = int(self.starts[i])
+        return self.payload[s:s + int(self.lengths[i])].tobytes()
+
+    def rows(self) -> np.ndarray | None:
+        """(N, size) uint8 array of the messages when all have one size, else None."""
+        n = len(self.t_ns)
+        if n == 0:
+            return np.zeros((0, 0), np.uint8)
+        size = int(self.lengths[0])
+        if not np.all(self.lengths == size):
+            return None
+        if np.array_equal(self.starts, np.arange(n, dtype=np.int64) * size):
+            return self.payload[:n * size].reshape(n, size)
+        return self.payload[self.starts[:, None] + np.arange(size)]
+
+
+class IndexedFile:
+    """An MCAP file opened for bulk reads (memory-mapped). Use as a context manager."""
+
+    def __init__(self, path: Path, summary: Summary) -> None:
+        self.path = Path(path)
+        self.summary = summary
+        self._file = self.path.open('rb')
+        self._map = mmap.mmap(self._file.fileno(), 0, access=mmap.ACCESS_READ)
+        self._bytes = np.frombuffer(self._map, np.uint8)
+        self._chunks = sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset)
+        stats = summary.statistics
+        self._expected = dict(stats.channel_message_counts) if stats else {}
+
+    def close(self) -> None:
+        """Release the mapping and the file."""
+        del self._bytes
+        self._map.close()
+        self._file.close()
+
+    def __enter__(self) -> 'IndexedFile':
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # --- indexes -------------------------------------------------------------------------
+    def _index_entries(self, chunk, cid: int) -> np.ndarray | None:
+        """(n, 2) uint64 (log time, offset in the chunk's records) of ``cid``, or None when
+        the message index record is missing or malformed."""
+        at = chunk.message_index_offsets.get(cid)
+        if at is None or at + _INDEX_HEAD.size > len(self._map):
+            return None
+        op, length, channel, nbytes = _INDEX_HEAD.unpack_from(self._map, at)
+        if op != _INDEX_OPCODE or channel != cid or nbytes % 16 or length != 2 + 4 + nbytes \
+                or at + _INDEX_HEAD.size + nbytes > len(self._map):
+            return None
+        return np.frombuffer(self._map, '<u8', nbytes // 8,
+                             at + _INDEX_HEAD.size).reshape(-1, 2)
+
+    def log_times(self, cid: int) -> np.ndarray:
+        """Log times [ns] of channel ``cid`` in log-time order, from the message indexes only
+        (the chunks are read only when an index does not add up)."""
+        parts = []
+        for chunk in self._chunks:
+            if cid not in chunk.message_index_offsets:
+                continue
+            entries = self._index_entries(chunk, cid)
+            if entries is None or (len(entries) and (
+                    entries[:, 0].min() < chunk.message_start_time or
+                    entries[:, 0].max() > chunk.message_end_time)):
+                return self.read(cid).t_ns
+            parts.append(entries[np.argsort(entries[:, 1], kind='stable'), 0])
+        t = np.concatenate(parts).astype(np.int64) if parts else np.zeros(0, np.int64)
+        if len(t) != self._expected.get(cid, 0):
+            return self.read(cid).t_ns
+        return _sorted(t)
+
+    # --- messages ------------------------------------------------------------------------
+    def records(self, chunk) -> np.ndarray:
+        """The (decompressed, CRC-checked) records of a chunk as a uint8 array."""
+        at = chunk.chunk_start_offset
+        if at + _CHUNK_HEAD.size > len(self._map):
+            raise ChunkError(f'chunk at {at} lies outside the file')
+        op, _, _, _, size, crc, clen = _CHUNK_HEAD.unpack_from(self._map, at)
+        pos = at + _CHUNK_HEAD.size
+        compression = bytes(self._map[pos:pos + clen]).decode('ascii', 'replace')
+        pos += clen
+        if op != 0x06 or pos + 8 > len(self._map):
+            raise ChunkError(f'no chunk record at {at}')
+        (rlen,) = struct.unpack_from('<Q', self._map, pos)
+        pos += 8
+        if pos + rlen > len(self._map):
+            raise ChunkError(f'chunk at {at} is cut short')
+        raw = memoryview(self._map)[pos:pos + rlen]
+        try:
+            if compression == 'zstd':
+                import zstandard
+                raw = zstandard.ZstdDecompressor().decompress(raw, max_output_size=size)
+            elif compression == 'lz4':
+                import lz4.frame
+                raw = lz4.frame.decompress(raw)
+            elif compression:
+                raise ChunkError(f'chunk at {at}: unknown compression {compression!r}')
+        except ChunkError:
+            raise
+        except Exception as exc:  # zstandard.ZstdError, RuntimeError of lz4
+            raise ChunkError(f'chunk at {at} cannot be decompressed ({exc})') from exc
+        if len(raw) != size:
+            raise ChunkError(f'chunk at {at} holds {len(raw)} bytes, its header says {size}')
+        if crc and zlib.crc32(raw) != crc:
+            raise ChunkError(f'chunk at {at} fails its CRC')
+        return np.frombuffer(raw, np.uint8)
+
+    def _from_index(self, rec: np.ndarray, entries: np.ndarray, cid: int
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """(times, payload starts, lengths) of ``entries`` checked against the records."""
+        off = entries[:, 1].astype(np.int64)
+        if len(off) == 0:
+            return off, off, off
+        if off.min() < 0 or off.max() + _PAYLOAD_AT > len(rec):
+            return None
+        head = rec[off[:, None] + np.arange(_PAYLOAD_AT)]
+        op = head[:, 0]
+        length = head[:, 1:9].copy().view('<u8')[:, 0].astype(np.int64)
+        channel = head[:, 9:11].copy().view('<u2')[:, 0]
+        t = head[:, 15:23].copy().view('<u8')[:, 0]
+        size = length - (_PAYLOAD_AT - 9)
+        if not (np.all(op == _MESSAGE_OPCODE) and np.all(channel == cid) and
+                np.all(t == entries[:, 0]) and np.all(size >= 0) and
+                np.all(off + _PAYLOAD_AT + size <= len(rec))):
+            return None
+        return t.astype(np.int64), off + _PAYLOAD_AT, size
+
+    @staticmethod
+    def _from_records(rec: np.ndarray, cid: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The same, by walking the chunk's records one by one (a damaged message index)."""
+        data = rec.tobytes()
+        times, starts, sizes = [], [], []
+        pos, n = 0, len(data)
+        while pos + 9 <= n:
+            op, length = data[pos], struct.unpack_from('<Q', data, pos + 1)[0]
+            end = pos + 9 + length
+            if end > n:
+                raise ChunkError(f'a record at {pos} of the chunk runs past its end')
+            if op == _MESSAGE_OPCODE:
+                if length < _PAYLOAD_AT - 9:
+                    raise ChunkError(f'a message record at {pos} of the chunk is too short')
+                channel, = struct.unpack_from('<H', data, pos + 9)
+                if channel == cid:
+                    times.append(struct.unpack_from('<Q', data, pos + 15)[0])
+                    starts.append(pos + _PAYLOAD_AT)
+                    sizes.append(end - pos - _PAYLOAD_AT)
+            pos = end
+        return (np.array(times, np.int64), np.array(starts, np.int64),
+                np.array(sizes, np.int64))
+
+    def read(self, cid: int, *, walk: bool = False) -> RawTopic:
+        """Every message of channel ``cid`` (see ``RawTopic``); ``walk``: ignore the message
+        indexes and walk every chunk's records (done by itself when the counts of the
+        indexes do not add up to the summary's).
+
+        Raises:
+            ChunkError: a chunk holding the channel cannot be read.
+        """
+        return self.read_many([cid], walk=walk)[cid]
+
+    def read_many(self, cids: list[int], *, walk: bool = False) -> dict[int, RawTopic]:
+        """``read`` of several channels, each chunk decompressed once."""
+        parts: dict[int, list[tuple[np.ndarray, np.ndarray, np.ndarray]]] = {c: [] for c in cids}
+        for chunk in self._chunks:
+            here = [c for c in cids if c in chunk.message_index_offsets]
+            if not here:
+                continue
+            rec = self.records(chunk)
+            for cid in here:
+                entries = None if walk else self._index_entries(chunk, cid)
+                got = None if entries is None else self._from_index(
+                    rec, entries[np.argsort(entries[:, 1], kind='stable')], cid)
+                if got is None:
+                    got = self._from_records(rec, cid)
+                t, start, size = got
+                parts[cid].append((t, size, _gather(rec, start, size)))
+        out = {}
+        for cid, got in parts.items():
+            if not walk and sum(len(t) for t, _, _ in got) != self._expected.get(cid, 0):
+                out[cid] = self.read(cid, walk=True)
+            else:
+                out[cid] = _assemble(got)
+        return out
+
+    def iter_messages(self, cid: int):
+        """Yield ``(t_ns, bytes)`` of channel ``cid`` in log-time order, one chunk in memory at
+        a time when the chunks follow each other in time (else all at once, sorted)."""
+        last = None
+        plan = []
+        for chunk in self._chunks:
+            if cid not in chunk.message_index_offsets:
+                continue
+            entries = self._index_entries(chunk, cid)
+            if entries is None or len(entries) == 0:
+                plan = None
+                break
+            t = entries[np.argsort(entries[:, 1], kind='stable'), 0]
+            if np.any(t[1:] < t[:-1]) or (last is not None and t[0] < last):
+                plan = None
+                break
+            last = int(t[-1])
+            plan.append(chunk)
+        if plan is None or sum(self._count_in(c, cid) for c in plan) != self._expected.get(cid, 0):
+            topic = self.read(cid)
+            for i, t in enumerate(topic.t_ns.tolist()):
+                yield t, topic.message(i)
+            return
+        for chunk in plan:
+            rec = self.records(chunk)
+            entries = self._index_entries(chunk, cid)
+            got = self._from_index(rec, entries[np.argsort(entries[:, 1], kind='stable')], cid)
+            if got is None:
+                got = self._from_records(rec, cid)
+            t, start, size = got
+            data = rec.tobytes() if len(start) > 64 else None
+            for ti, s, n in zip(t.tolist(), start.tolist(), size.tolist()):
+                yield ti, data[s:s + n] if data is not None else rec[s:s + n].tobytes()
+
+    def _count_in(self, chunk, cid: int) -> int:
+        entries = self._index_entries(chunk, cid)
+        return 0 if entries is None else len(entries)
+
+
+def _assemble(parts: list[tuple[np.ndarray, np.ndarray, np.ndarray]]) -> RawTopic:
+    """One ``RawTopic`` from per-chunk (times, sizes, payloads), sorted by log time."""
+    if not parts:
+        empty = np.zeros(0, np.int64)
+        return RawTopic(empty, np.zeros(0, np.uint8), empty, empty)
+    t = np.concatenate([p[0] for p in parts])
+    size = np.concatenate([p[1] for p in parts])
+    payload = np.concatenate([p[2] for p in parts]) if len(parts) > 1 else parts[0][2]
+    starts = np.zeros(len(size), np.int64)
+    np.cumsum(size[:-1], out=starts[1:])
+    if len(t) > 1 and np.any(t[1:] < t[:-1]):
+        order = np.argsort(t, kind='stable')
+        t, starts, size = t[order], starts[order], size[order]
+    return RawTopic(t, payload, starts, size)
+
+
+def _gather(rec: np.ndarray, start: np.ndarray, size: np.ndarray) -> np.ndarray:
+    """The payloads ``rec[start[i]:start[i] + size[i]]`` one after another (a copy)."""
+    if len(start) == 0:
+        return np.zeros(0, np.uint8)
+    if np.all(size == size[0]):
+        return rec[start[:, None] + np.arange(int(size[0]))].reshape(-1)
+    return np.concatenate([rec[s:s + n] for s, n in zip(start.tolist(), size.tolist())])
+
+
+def _sorted(t: np.ndarray) -> np.ndarray:
+    if len(t) > 1 and np.any(t[1:] < t[:-1]):
+        return np.sort(t, kind='stable')
+    return t
