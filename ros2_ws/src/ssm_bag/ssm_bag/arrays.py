@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ssm_bag import bulk_cdr
+import ssm_bag.bulk_cdr as bulk_cdr
 
 if TYPE_CHECKING:
     from ssm_bag.reader import Bag
