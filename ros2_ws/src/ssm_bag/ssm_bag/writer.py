@@ -14,9 +14,10 @@ Chunks (``ssm_bag.chunks``): each image topic (``OWN_CHUNK_TYPES``) is written i
 of its own, every other topic shares the ``main`` chunks, so that a reader of odometry never
 reads or decompresses a camera frame. Chunk compression ``none``, ``zstd`` or ``lz4``.
 
-Crash safety: a chunk is closed and handed to the OS when it holds ``max_chunk_bytes`` or
-when its oldest message is ``max_chunk_age_s`` wall seconds old, per stream, so a killed
-recorder loses at most that much of each stream; ``scripts/bag repair`` recovers the rest.
+Crash safety: the open chunks of all streams are closed and handed to the OS together when
+one of them holds ``max_chunk_bytes`` or the oldest message is ``max_chunk_age_s`` wall
+seconds old, so a killed recorder loses at most that much, the same stretch of every topic;
+``scripts/bag repair`` recovers the rest.
 """
 from __future__ import annotations
 
@@ -173,8 +174,8 @@ class BagWriter:
                                        library=MCAP_LIBRARY)
         self._schemas: dict[str, int] = {}
         self.topics: dict[str, TopicRecord] = {}
-        #: wall time [s] at which each stream's open chunk got its first message
-        self._pending_since: dict[str, float] = {}
+        #: wall time [s] of the first message not yet flushed
+        self._pending_since: float | None = None
         self.chunks_flushed = 0
         self.closed = False
 
@@ -203,39 +204,38 @@ class BagWriter:
         """Append one serialized message with log time = publish time = ``t_ns`` [ns]."""
         if self.closed:
             self._check_open()
-        stream = rec.stream
-        size = self._mcap.add_message(stream, rec.channel_id, t_ns, data, rec.count)
+        size = self._mcap.add_message(rec.stream, rec.channel_id, t_ns, data, rec.count)
         rec.count += 1
         if rec.first_ns is None:
             rec.first_ns = t_ns
         if rec.last_ns is None or t_ns > rec.last_ns:
             rec.last_ns = t_ns
-        now = self._wall()
-        since = self._pending_since.setdefault(stream, now)
+        if self._pending_since is None:
+            self._pending_since = self._wall()
         if size >= self._max_bytes:
-            self._close_chunk(stream)
-        elif now - since >= self._max_age:
+            self.flush()
+        else:
             self.maybe_flush()
 
-    def _close_chunk(self, stream: str) -> None:
-        if self._mcap.close_chunk(stream):
-            self.chunks_flushed += 1
-        self._pending_since.pop(stream, None)
-
     def maybe_flush(self) -> bool:
-        """Close every open chunk whose oldest message is older than ``max_chunk_age_s``."""
-        now = self._wall()
-        old = [s for s, t in self._pending_since.items() if now - t >= self._max_age]
-        for stream in old:
-            self._close_chunk(stream)
-        return bool(old)
+        """Flush (see ``flush``) if the oldest unflushed message is older than
+        ``max_chunk_age_s``."""
+        if self._pending_since is not None and self._wall() - self._pending_since >= self._max_age:
+            self.flush()
+            return True
+        return False
 
     def flush(self) -> None:
-        """Close every open chunk and hand everything written so far to the OS."""
+        """Close every stream's open chunk and hand everything written so far to the OS.
+
+        All streams are flushed together (when any chunk is full or the oldest message is
+        ``max_chunk_age_s`` old), so a killed recorder loses the same stretch of time of
+        every topic, as with a single stream.
+        """
         self._check_open()
-        for stream in list(self._pending_since):
-            self._close_chunk(stream)
+        self.chunks_flushed += self._mcap.close_all()
         self._stream.flush()
+        self._pending_since = None
 
     def close(self) -> Path:
         """Write the MCAP summary and metadata.yaml; return the metadata path. Idempotent."""

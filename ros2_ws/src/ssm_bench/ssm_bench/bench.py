@@ -20,7 +20,10 @@ Sections (each figure is the median of ``--repeat`` runs, with min and max):
 * ``headless``: real-time factor of the core loop without ROS (``ssm_bringup.headless``);
 * ``floor``: the messaging floor (``ssm_bench.floor``): five processes with the
   graph's topics, QoS and message sizes but no computing; its lockstep rate bounds what the
-  graph can reach on this machine with rclpy + Fast DDS.
+  graph can reach on this machine with rclpy + Fast DDS;
+* ``record``, ``analysis``, ``e2e`` (``ssm_bench.pipeline``): recording overhead and bag
+  size, the analysis against the code of ``--ref`` on the same bag (``--analysis-bag``, else
+  the ``record`` section's bag), and ``./scripts/run`` from command to summary.
 
 Targets are reported (PASS / FAIL column, on the median; counts that must be zero on the
 worst repetition), never asserted; exit code 0 unless a run could
@@ -39,6 +42,7 @@ from datetime import datetime
 from pathlib import Path
 
 from ssm_bench import floor as bench_floor, graph_run as bench_graph, parts as bench_parts
+from ssm_bench import pipeline
 
 #: (section, figure) -> (comparison, threshold, text)
 TARGETS = {
@@ -52,12 +56,20 @@ TARGETS = {
     ('realtime', 'lost_frames'): ('==', 0, 'zero frames missing from the bag'),
     ('realtime', 'share_steps_over_2ms_pct'): ('<', 1.0, '< 1 % of steps > 2 ms behind'),
     ('headless', 'rtf'): ('>=', 4.0, 'headless >= 4x real time'),
+    ('record', 'rtf_ratio'): ('>=', 0.9, 'RTF recording / not >= 0.9'),
+    ('record', 'bag_mb_per_sim_s'): ('<', 3.0, '< 3 MB per sim s'),
+    ('analysis', 'speedup_wall'): ('>=', 10.0, '>= 10x faster than --ref'),
+    ('analysis', 'wall_per_sim_s'): ('<', 0.1, '< 10 % of sim time'),
+    ('analysis', 'metrics_differ'): ('==', 0, 'metrics.json = --ref\'s'),
+    ('e2e', 'e2e_excess_s'): ('<', 5.0, 'wall < 1.3 x stepping + 5 s'),
 }
 #: figures where a larger value is better (for the --compare wording)
 HIGHER_IS_BETTER = ('rtf', 'rtf_cpu', 'camera_rate_hz', 'recorder_msgs_per_s', 'recorder_mb_per_s',
-                    'steps_per_s', 'rtf_bound')
+                    'steps_per_s', 'rtf_bound', 'rtf_ratio', 'speedup_wall', 'speedup_cpu',
+                    'speedup_data_cpu')
 MOVE = 0.10
-SECTIONS = ('lockstep', 'compose', 'realtime', 'components', 'headless', 'floor')
+SECTIONS = ('lockstep', 'compose', 'realtime', 'components', 'headless', 'floor', 'record',
+            'analysis', 'e2e')
 
 
 def machine() -> dict:
@@ -91,7 +103,7 @@ def summarise(samples: list[dict]) -> dict:
 
 
 #: counts that must be zero in every run: judged on the worst repetition, not the median
-WORST_CASE = ('frames_missing', 'messages_missing', 'lost_frames')
+WORST_CASE = ('frames_missing', 'messages_missing', 'lost_frames', 'metrics_differ')
 
 
 def verdict(section: str, figure: str, summary: dict) -> str:
@@ -171,7 +183,15 @@ def parse_args(argv):
                     help='the realtime section runs with ./scripts/run --compose')
     ap.add_argument('--launch-arg', action='append', default=[], metavar='ARG',
                     help='extra launcher argument for the graph runs (repeatable)')
+    ap.add_argument('--ref', default=pipeline.REF_BEFORE_ISSUE_17,
+                    help='git commit whose analysis the analysis section compares with '
+                    f'(default {pipeline.REF_BEFORE_ISSUE_17}, before issue 17)')
+    ap.add_argument('--analysis-bag', type=Path,
+                    help='bag for the analysis section (default: the record section\'s, else '
+                    'one made with --duration)')
     args = ap.parse_args(argv)
+    if args.analysis_bag is not None and not (args.analysis_bag / 'metadata.yaml').exists():
+        ap.error(f'--analysis-bag {args.analysis_bag}: not a bag directory (no metadata.yaml)')
     if args.compare:  # checked before minutes of runs, not after
         try:
             old = json.loads(Path(args.compare).read_text())
@@ -198,6 +218,7 @@ def run(args) -> dict:
     launch = dict(scenario=args.scenario, seed=args.seed, extra=args.launch_arg)
     t0 = time.monotonic()
     load_start = list(os.getloadavg())
+    ref = pipeline.ref_tree(args.ref) if 'analysis' in sections else None
     for i in range(args.repeat):
         if 'lockstep' in sections:
             r = bench_graph.run_graph(out / f'lockstep-{i}', args.duration, **launch)
@@ -233,10 +254,38 @@ def run(args) -> dict:
             except RuntimeError as exc:
                 raw['floor'].append({'exit_code': 1, 'error': str(exc)})
             _log(f'floor {i + 1}/{args.repeat}: {raw["floor"][-1]}')
+        if 'record' in sections:
+            f = pipeline.record_figures(out / f'record-{i}', args.duration, **launch)
+            raw['record'].append({'exit_code': 0 if f else 1, **(f or {})})
+            if f:
+                samples['record'].append(f)
+            _log(f'record {i + 1}/{args.repeat}: {f}')
+        if 'analysis' in sections:
+            bag = args.analysis_bag or out / f'record-{i}' / 'record' / 'bag'
+            if not (bag / 'metadata.yaml').exists():
+                bag = out / 'analysis-run' / 'bag'
+                if not bag.exists():
+                    bench_graph.run_graph(bag.parent, args.duration, **launch)
+            try:
+                f = pipeline.analysis_figures(bag, out / f'analysis-{i}', ref[1])
+                samples['analysis'].append(f)
+                raw['analysis'].append({'exit_code': 0, 'bag': str(bag), **f})
+            except (RuntimeError, OSError) as exc:
+                raw['analysis'].append({'exit_code': 1, 'error': str(exc)})
+            _log(f'analysis {i + 1}/{args.repeat}: {raw["analysis"][-1]}')
+        if 'e2e' in sections:
+            f = pipeline.e2e_figures(out / f'e2e-{i}', args.scenario, args.seed, args.launch_arg)
+            raw['e2e'].append({'exit_code': 0 if f else 1, **(f or {})})
+            if f:
+                samples['e2e'].append(f)
+            _log(f'e2e {i + 1}/{args.repeat}: {f}')
+    if ref is not None:
+        ref[0].cleanup()
     result = {'out': str(out), 'machine': {**machine(), 'loadavg_start': load_start}, 'command': ['scripts/bench'] + list(args.argv),
               'settings': {'repeat': args.repeat, 'duration': args.duration, 'realtime_duration': rt_dur,
                            'scenario': args.scenario, 'seed': args.seed, 'realtime_compose': args.realtime_compose,
-                           'launch_args': args.launch_arg},
+                           'launch_args': args.launch_arg, 'ref': args.ref,
+                           'analysis_bag': str(args.analysis_bag or '')},
               'bench_wall_s': round(time.monotonic() - t0, 1),
               'figures': {s: summarise(v) for s, v in samples.items()},
               'runs': raw, 'failed_runs': {s: sum(1 for r in v if r.get('exit_code', 0) != 0)

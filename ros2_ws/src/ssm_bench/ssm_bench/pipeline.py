@@ -1,0 +1,157 @@
+"""Benchmarks of the path from command to figures (issue 17), each as a side-by-side ratio.
+
+* ``record``: the lockstep graph with recording and with ``--no-record``, back to back in one
+  repetition: ``rtf_ratio`` (RTF with / without), CPU per sim second of both, bag size per
+  sim second;
+* ``analysis``: ``python -m ssm_analysis.cli BAG`` of this checkout and of git ``--ref`` (the
+  code before issue 17, exported with ``git archive``) on the same bag, in turn:
+  ``speedup_wall``, ``speedup_cpu``, ``wall_per_sim_s``, ``metrics_differ`` (0 when the
+  two metrics.json are the same bytes), ``speedup_data_cpu`` of the data path alone
+  (``load_run`` + ``metrics.compute``, no figures: ``data_cpu_s``, ``ref_data_cpu_s``), and
+  in-process ``load_cpu_s`` (``load_run``) against
+  ``read_floor_cpu_s``, the physical limit: reading (``os.pread``) and decompressing exactly
+  the chunks and message indexes that ``load_run`` needs;
+* ``e2e``: ``./scripts/run`` of the scenario (3 laps, with analysis), from command to printed
+  summary: ``e2e_wall_s`` against the plant's stepping wall time, split into start-up and stop
+  (``graph_wall_s - stepping_wall_s``) and analysis plus launcher (``e2e_wall_s -
+  graph_wall_s``); ``e2e_excess_s`` = ``e2e_wall_s - 1.3 x stepping_wall_s``.
+"""
+from __future__ import annotations
+
+import os
+import resource
+import subprocess
+import sys
+import tarfile
+import tempfile
+import time
+from io import BytesIO
+from pathlib import Path
+
+from ssm_bench import graph_run as bench_graph
+
+#: the commit before issue 17 (main, 2026-12-17): "today" of the analysis speed-up
+REF_BEFORE_ISSUE_17 = 'b4ffca8'
+ANALYSED = ('/ssm/vehicle/odom', '/ssm/vehicle/joint_states', '/ssm/vehicle/tyre_state',
+            '/ssm/controller/log', '/ssm/mocap/markers')
+REPO = Path(__file__).resolve().parents[4]
+
+
+def record_figures(out: Path, duration: float, **launch) -> dict[str, float] | None:
+    """One repetition of ``record``: the graph with and without recording."""
+    rec = bench_graph.run_graph(out / 'record', duration, **launch)
+    bare = bench_graph.run_graph(out / 'no_record', duration,
+                                 **{**launch, 'extra': list(launch.get('extra') or []) +
+                                    ['--no-record']})
+    if rec['exit_code'] or bare['exit_code'] or not rec.get('rtf') or not bare.get('rtf'):
+        return None
+    a, b = bench_graph.graph_figures(rec), bench_graph.graph_figures(bare)
+    mcap = next((out / 'record' / 'bag').glob('*.mcap'))
+    sim_s = rec.get('sim_s') or duration
+    return {'rtf_record': a['rtf'], 'rtf_no_record': b['rtf'], 'rtf_ratio': a['rtf'] / b['rtf'],
+            'cpu_per_sim_s_record': a.get('cpu_per_sim_s'),
+            'cpu_per_sim_s_no_record': b.get('cpu_per_sim_s'),
+            'recorder_cpu_per_sim_s': (a.get('cpu_s.recorder') or 0.0) / sim_s,
+            'bag_mb_per_sim_s': mcap.stat().st_size / 1e6 / sim_s}
+
+
+def export_ref(ref: str, into: Path) -> Path:
+    """``git archive REF ros2_ws/src`` unpacked into ``into``; returns its ``ros2_ws/src``."""
+    data = subprocess.run(['git', '-C', str(REPO), 'archive', ref, 'ros2_ws/src'],
+                          capture_output=True, check=True).stdout
+    with tarfile.open(fileobj=BytesIO(data)) as tar:
+        tar.extractall(into, filter='data')
+    return into / 'ros2_ws' / 'src'
+
+
+#: CPU seconds of the data path alone (bag -> metrics, no figures), printed by a child
+_DATA_PATH = (
+    'import sys, time\n'
+    'from ssm_analysis import metrics\n'
+    'from ssm_analysis.run import load_run\n'
+    't = time.process_time()\n'
+    'metrics.compute(load_run(sys.argv[1]))\n'
+    'print(time.process_time() - t)\n')
+
+
+def _timed(argv: list[str], env: dict[str, str]) -> tuple[float, float, int]:
+    """(wall s, CPU s of the child, exit code) of one command."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.monotonic()
+    code = subprocess.call(argv, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    wall = time.monotonic() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return wall, cpu, code
+
+
+def read_floor_cpu_s(bag_dir: Path, topics=ANALYSED) -> float:
+    """CPU seconds to pread and decompress the chunks holding ``topics`` and every message
+    index (what ``load_run`` cannot do without), nothing else."""
+    import ssm_bag
+    from ssm_bag.index_read import IndexedFile
+    b = ssm_bag.open_bag(bag_dir)
+    cids = {cid for t, cid in b._cids.items() if t in topics}  # noqa: SLF001
+    t0 = time.process_time()
+    with IndexedFile(b.mcap_path, b.summary) as f:
+        fd = f._file.fileno()  # noqa: SLF001
+        for chunk in f._chunks:  # noqa: SLF001
+            os.pread(fd, chunk.chunk_length + chunk.message_index_length,
+                     chunk.chunk_start_offset)
+            if cids & set(chunk.message_index_offsets):
+                f.records(chunk)
+    return time.process_time() - t0
+
+
+def analysis_figures(bag_dir: Path, out: Path, src_ref: Path) -> dict[str, float]:
+    """One repetition of ``analysis`` on ``bag_dir`` (see the module docstring)."""
+    import ssm_bag
+    from ssm_analysis.run import load_run
+    env = dict(os.environ)
+    ref_env = dict(env)
+    ref_env['PYTHONPATH'] = os.pathsep.join(
+        [str(p) for p in sorted(src_ref.iterdir()) if p.is_dir()] + [env.get('PYTHONPATH', '')])
+    cli = [sys.executable, '-m', 'ssm_analysis.cli', str(bag_dir), '--out']
+    ref_wall, ref_cpu, ref_code = _timed(cli + [str(out / 'ref')], ref_env)
+    wall, cpu, code = _timed(cli + [str(out / 'new')], env)
+    if code or ref_code:
+        raise RuntimeError(f'analysis failed (exit {code}, ref exit {ref_code}) on {bag_dir}')
+    same = (out / 'ref' / 'metrics.json').read_bytes() == (out / 'new' / 'metrics.json').read_bytes()
+    data = [sys.executable, '-c', _DATA_PATH, str(bag_dir)]
+    new_data = float(subprocess.run(data, env=env, capture_output=True, text=True,
+                                    check=True).stdout)
+    ref_data = float(subprocess.run(data, env=ref_env, capture_output=True, text=True,
+                                    check=True).stdout)
+    t0 = time.process_time()
+    load_run(bag_dir)
+    load_cpu = time.process_time() - t0
+    sim_s = max(float(ssm_bag.open_bag(bag_dir).log_times(['/clock'])['/clock'][-1]) * 1e-9, 1e-3)
+    return {'wall_s': wall, 'cpu_s': cpu, 'ref_wall_s': ref_wall, 'ref_cpu_s': ref_cpu,
+            'speedup_wall': ref_wall / wall, 'speedup_cpu': ref_cpu / cpu,
+            'wall_per_sim_s': wall / sim_s, 'data_cpu_s': new_data, 'ref_data_cpu_s': ref_data,
+            'speedup_data_cpu': ref_data / new_data, 'metrics_differ': int(not same),
+            'load_cpu_s': load_cpu, 'read_floor_cpu_s': read_floor_cpu_s(bag_dir)}
+
+
+def e2e_figures(out: Path, scenario: str, seed: int, extra: list[str]) -> dict[str, float] | None:
+    """One ``./scripts/run`` of the scenario's own length, with analysis."""
+    argv = [sys.executable, '-m', 'ssm_bringup.launcher', '--quiet', '--scenario', scenario,
+            '--seed', str(seed), '--out', str(out)] + list(extra)
+    t0 = time.monotonic()
+    code = subprocess.call(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    total = time.monotonic() - t0
+    if code:
+        return None
+    import json
+    run = json.loads((out / 'run.json').read_text())
+    stepping = run['plant']['wall_s']
+    graph = run['wall_time_s']
+    return {'e2e_wall_s': total, 'stepping_wall_s': stepping, 'graph_wall_s': graph,
+            'startup_and_stop_s': graph - stepping, 'analysis_and_launcher_s': total - graph,
+            'e2e_excess_s': total - 1.3 * stepping}
+
+
+def ref_tree(ref: str) -> tuple[tempfile.TemporaryDirectory, Path]:
+    """A temporary export of ``ref`` (keep the first item alive while it is used)."""
+    tmp = tempfile.TemporaryDirectory(prefix='ssm-bench-ref-')
+    return tmp, export_ref(ref, Path(tmp.name))
