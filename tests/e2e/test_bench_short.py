@@ -27,13 +27,22 @@ FIGURES = {
     'floor': ('steps_per_s', 'rtf_bound', 'cpu_per_sim_s', 'cpu_us_per_step.plant',
               'cpu_us_per_step.camera', 'cpu_us_per_step.controller', 'cpu_us_per_step.mocap',
               'cpu_us_per_step.recorder'),
+    'record': ('rtf_record', 'rtf_no_record', 'rtf_ratio', 'cpu_per_sim_s_record',
+               'cpu_per_sim_s_no_record', 'recorder_cpu_per_sim_s', 'bag_mb_per_sim_s'),
+    'analysis': ('wall_s', 'cpu_s', 'wall_per_sim_s', 'data_cpu_s', 'load_cpu_s',
+                 'read_floor_cpu_s'),
+    'e2e': ('e2e_wall_s', 'stepping_wall_s', 'graph_wall_s', 'startup_and_stop_s',
+            'analysis_and_launcher_s', 'e2e_excess_s'),
 }
+#: analysis figures that need the pre-issue-17 commit (absent in a clone without it)
+AGAINST_REF = ('ref_wall_s', 'ref_cpu_s', 'ref_data_cpu_s', 'speedup_wall', 'speedup_cpu',
+               'speedup_data_cpu', 'metrics_differ')
 
 
 def test_short_bench_writes_every_figure_and_compares(tmp_path):
     out = tmp_path / 'bench'
     cmd = [sys.executable, '-m', 'ssm_bench.bench', '--short', '--duration', '1.0', '--out', str(out)]
-    res = subprocess.run(cmd, capture_output=True, text=True, timeout=600, env=dict(os.environ),
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=900, env=dict(os.environ),
                          stdin=subprocess.DEVNULL)
     assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-3000:]
     data = json.loads((out / 'bench.json').read_text())
@@ -43,7 +52,14 @@ def test_short_bench_writes_every_figure_and_compares(tmp_path):
             assert name in figs, (section, name, sorted(figs))
             assert set(figs[name]) >= {'median', 'min', 'max', 'n'}
     assert data['machine']['nproc'] >= 1 and data['machine']['cpu_model'] is not None
+    have_ref = not data['settings']['ref_unavailable']
+    for name in AGAINST_REF:
+        assert (name in data['figures']['analysis']) == have_ref, (name, data['settings'])
+    assert not have_ref or data['figures']['analysis']['metrics_differ']['max'] == 0
     for key, t in data['targets'].items():
+        if not have_ref and key.split('.')[1] in AGAINST_REF:
+            assert t['verdict'] == 'not measured', (key, t)
+            continue
         assert t['verdict'] in ('PASS', 'FAIL'), (key, t)
     assert 'PASS' in res.stdout or 'FAIL' in res.stdout
     # --compare against itself: nothing moved

@@ -219,6 +219,8 @@ def run(args) -> dict:
     t0 = time.monotonic()
     load_start = list(os.getloadavg())
     ref = pipeline.ref_tree(args.ref) if 'analysis' in sections else None
+    if ref is not None and ref[1] is None:
+        _log(f'analysis: {ref[2]}; measuring this checkout alone')
     for i in range(args.repeat):
         if 'lockstep' in sections:
             r = bench_graph.run_graph(out / f'lockstep-{i}', args.duration, **launch)
@@ -274,7 +276,8 @@ def run(args) -> dict:
                 raw['analysis'].append({'exit_code': 1, 'error': str(exc)})
             _log(f'analysis {i + 1}/{args.repeat}: {raw["analysis"][-1]}')
         if 'e2e' in sections:
-            f = pipeline.e2e_figures(out / f'e2e-{i}', args.scenario, args.seed, args.launch_arg)
+            f = pipeline.e2e_figures(out / f'e2e-{i}', args.scenario, args.seed, args.launch_arg,
+                                     args.duration if args.short else None)
             raw['e2e'].append({'exit_code': 0 if f else 1, **(f or {})})
             if f:
                 samples['e2e'].append(f)
@@ -285,6 +288,7 @@ def run(args) -> dict:
               'settings': {'repeat': args.repeat, 'duration': args.duration, 'realtime_duration': rt_dur,
                            'scenario': args.scenario, 'seed': args.seed, 'realtime_compose': args.realtime_compose,
                            'launch_args': args.launch_arg, 'ref': args.ref,
+                           'ref_unavailable': ref[2] if ref is not None else '',
                            'analysis_bag': str(args.analysis_bag or '')},
               'bench_wall_s': round(time.monotonic() - t0, 1),
               'figures': {s: summarise(v) for s, v in samples.items()},

@@ -103,8 +103,9 @@ def read_floor_cpu_s(bag_dir: Path, topics=ANALYSED) -> float:
     return time.process_time() - t0
 
 
-def analysis_figures(bag_dir: Path, out: Path, src_ref: Path) -> dict[str, float]:
-    """One repetition of ``analysis`` on ``bag_dir`` (see the module docstring)."""
+def analysis_figures(bag_dir: Path, out: Path, src_ref: Path | None) -> dict[str, float]:
+    """One repetition of ``analysis`` on ``bag_dir`` (see the module docstring); without
+    ``src_ref`` (the reference could not be exported) only this checkout's figures."""
     import ssm_bag
     from ssm_analysis.run import load_run
     env = dict(os.environ)
@@ -133,10 +134,13 @@ def analysis_figures(bag_dir: Path, out: Path, src_ref: Path) -> dict[str, float
             'load_cpu_s': load_cpu, 'read_floor_cpu_s': read_floor_cpu_s(bag_dir)}
 
 
-def e2e_figures(out: Path, scenario: str, seed: int, extra: list[str]) -> dict[str, float] | None:
-    """One ``./scripts/run`` of the scenario's own length, with analysis."""
+def e2e_figures(out: Path, scenario: str, seed: int, extra: list[str],
+                duration: float | None = None) -> dict[str, float] | None:
+    """One ``./scripts/run`` with analysis, of the scenario's own length (or ``duration``)."""
     argv = [sys.executable, '-m', 'ssm_bringup.launcher', '--quiet', '--scenario', scenario,
             '--seed', str(seed), '--out', str(out)] + list(extra)
+    if duration is not None:
+        argv += ['--duration', str(duration)]
     t0 = time.monotonic()
     code = subprocess.call(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     total = time.monotonic() - t0
@@ -151,7 +155,13 @@ def e2e_figures(out: Path, scenario: str, seed: int, extra: list[str]) -> dict[s
             'e2e_excess_s': total - 1.3 * stepping}
 
 
-def ref_tree(ref: str) -> tuple[tempfile.TemporaryDirectory, Path]:
-    """A temporary export of ``ref`` (keep the first item alive while it is used)."""
+def ref_tree(ref: str) -> tuple[tempfile.TemporaryDirectory, Path | None, str]:
+    """A temporary export of ``ref`` (keep the first item alive while it is used), or None
+    and the reason (no git, a shallow clone without that commit)."""
     tmp = tempfile.TemporaryDirectory(prefix='ssm-bench-ref-')
-    return tmp, export_ref(ref, Path(tmp.name))
+    try:
+        return tmp, export_ref(ref, Path(tmp.name)), ''
+    except (OSError, subprocess.CalledProcessError, tarfile.TarError) as exc:
+        err = getattr(exc, 'stderr', b'') or b''
+        return tmp, None, f'cannot export {ref}: {err.decode(errors="replace").strip() or exc}'
+
