@@ -15,8 +15,11 @@ wanted topic into Python record objects and orders all messages through a heap, 
 
 The message index is trusted only as far as it agrees with the chunk: every entry must point
 at a message record of its channel with its log time, inside the chunk, and the counts must
-add up to the summary's statistics; a chunk that fails is read record by record instead, so a damaged index costs time, never messages. A
-chunk that cannot be decompressed or fails its CRC raises ``ChunkError``.
+add up to the summary's statistics; a chunk that fails is read record by record instead, so
+a damaged index costs time, never messages. A chunk that cannot be decompressed or fails its
+CRC raises ``ChunkError``. The message-index entries of the log times alone (``log_times``,
+for the camera frames: no chunk is read) are checked against the chunk's time range and the
+summary's counts, and the chunks are read when they do not fit.
 """
 from __future__ import annotations
 

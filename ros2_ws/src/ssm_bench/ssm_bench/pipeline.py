@@ -109,29 +109,38 @@ def analysis_figures(bag_dir: Path, out: Path, src_ref: Path | None) -> dict[str
     import ssm_bag
     from ssm_analysis.run import load_run
     env = dict(os.environ)
-    ref_env = dict(env)
-    ref_env['PYTHONPATH'] = os.pathsep.join(
-        [str(p) for p in sorted(src_ref.iterdir()) if p.is_dir()] + [env.get('PYTHONPATH', '')])
     cli = [sys.executable, '-m', 'ssm_analysis.cli', str(bag_dir), '--out']
-    ref_wall, ref_cpu, ref_code = _timed(cli + [str(out / 'ref')], ref_env)
-    wall, cpu, code = _timed(cli + [str(out / 'new')], env)
-    if code or ref_code:
-        raise RuntimeError(f'analysis failed (exit {code}, ref exit {ref_code}) on {bag_dir}')
-    same = (out / 'ref' / 'metrics.json').read_bytes() == (out / 'new' / 'metrics.json').read_bytes()
     data = [sys.executable, '-c', _DATA_PATH, str(bag_dir)]
+    fig: dict[str, float] = {}
+    if src_ref is not None:
+        ref_env = dict(env)
+        ref_env['PYTHONPATH'] = os.pathsep.join(
+            [str(p) for p in sorted(src_ref.iterdir()) if p.is_dir()] +
+            [env.get('PYTHONPATH', '')])
+        ref_wall, ref_cpu, ref_code = _timed(cli + [str(out / 'ref')], ref_env)
+        if ref_code:
+            raise RuntimeError(f'analysis of the reference failed (exit {ref_code}) on {bag_dir}')
+        fig.update(ref_wall_s=ref_wall, ref_cpu_s=ref_cpu, ref_data_cpu_s=float(subprocess.run(
+            data, env=ref_env, capture_output=True, text=True, check=True).stdout))
+    wall, cpu, code = _timed(cli + [str(out / 'new')], env)
+    if code:
+        raise RuntimeError(f'analysis failed (exit {code}) on {bag_dir}')
     new_data = float(subprocess.run(data, env=env, capture_output=True, text=True,
-                                    check=True).stdout)
-    ref_data = float(subprocess.run(data, env=ref_env, capture_output=True, text=True,
                                     check=True).stdout)
     t0 = time.process_time()
     load_run(bag_dir)
     load_cpu = time.process_time() - t0
-    sim_s = max(float(ssm_bag.open_bag(bag_dir).log_times(['/clock'])['/clock'][-1]) * 1e-9, 1e-3)
-    return {'wall_s': wall, 'cpu_s': cpu, 'ref_wall_s': ref_wall, 'ref_cpu_s': ref_cpu,
-            'speedup_wall': ref_wall / wall, 'speedup_cpu': ref_cpu / cpu,
-            'wall_per_sim_s': wall / sim_s, 'data_cpu_s': new_data, 'ref_data_cpu_s': ref_data,
-            'speedup_data_cpu': ref_data / new_data, 'metrics_differ': int(not same),
-            'load_cpu_s': load_cpu, 'read_floor_cpu_s': read_floor_cpu_s(bag_dir)}
+    clock = ssm_bag.open_bag(bag_dir).log_times(['/clock'])['/clock']
+    sim_s = max(float(clock[-1]) * 1e-9, 1e-3)
+    fig.update(wall_s=wall, cpu_s=cpu, wall_per_sim_s=wall / sim_s, data_cpu_s=new_data,
+               load_cpu_s=load_cpu, read_floor_cpu_s=read_floor_cpu_s(bag_dir))
+    if src_ref is not None:
+        same = (out / 'ref' / 'metrics.json').read_bytes() == \
+            (out / 'new' / 'metrics.json').read_bytes()
+        fig.update(speedup_wall=fig['ref_wall_s'] / wall, speedup_cpu=fig['ref_cpu_s'] / cpu,
+                   speedup_data_cpu=fig['ref_data_cpu_s'] / new_data,
+                   metrics_differ=int(not same))
+    return fig
 
 
 def e2e_figures(out: Path, scenario: str, seed: int, extra: list[str],
