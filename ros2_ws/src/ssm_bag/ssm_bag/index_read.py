@@ -19,7 +19,9 @@ add up to the summary's statistics; a chunk that fails is read record by record 
 a damaged index costs time, never messages. A chunk that cannot be decompressed or fails its
 CRC raises ``ChunkError``. The message-index entries of the log times alone (``log_times``,
 for the camera frames: no chunk is read) are checked against the chunk's time range and the
-summary's counts, and the chunks are read when they do not fit.
+summary's counts (and the offsets against the chunk's size), and the chunks are read when
+they do not fit; an entry damaged into other plausible values would go unseen there (MCAP
+gives message indexes no CRC), never in the messages themselves.
 """
 from __future__ import annotations
 
@@ -128,7 +130,8 @@ class IndexedFile:
             entries = self._index_entries(chunk, cid)
             if entries is None or (len(entries) and (
                     entries[:, 0].min() < chunk.message_start_time or
-                    entries[:, 0].max() > chunk.message_end_time)):
+                    entries[:, 0].max() > chunk.message_end_time or
+                    entries[:, 1].max() + _PAYLOAD_AT > chunk.uncompressed_size)):
                 return self.read(cid).t_ns
             parts.append(entries[np.argsort(entries[:, 1], kind='stable'), 0])
         t = np.concatenate(parts).astype(np.int64) if parts else np.zeros(0, np.int64)
