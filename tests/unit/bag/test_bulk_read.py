@@ -128,3 +128,25 @@ def test_unknown_compression_is_refused(tmp_path):
     with pytest.raises(BagWriteError, match='not one of none, zstd, lz4'):
         BagWriter(tmp_path / 'b', compression='bz2')
     assert spec_for(ODOM, None).msgtype == 'nav_msgs/msg/Odometry'
+
+
+def test_an_unchunked_mcap_of_another_writer_is_read_through_the_mcap_library(tmp_path):
+    from mcap.writer import Writer
+    from ssm_bag.writer import typestore
+    from ssm_common.raw_cdr import ClockWriter
+    d = tmp_path / 'bag'
+    d.mkdir()
+    clock = ClockWriter()
+    with open(d / 'bag_0.mcap', 'wb') as f:
+        w = Writer(f, use_chunking=False)
+        w.start(profile='ros2')
+        text, _ = typestore().generate_msgdef('rosgraph_msgs/msg/Clock', ros_version=2)
+        cid = w.register_channel('/clock', 'cdr', w.register_schema(
+            'rosgraph_msgs/msg/Clock', 'ros2msg', text.encode()))
+        for k in (2, 0, 1):  # out of order in the file: read in log-time order
+            w.add_message(cid, k * 1_000_000, clock.pack(k * 1_000_000), k * 1_000_000)
+        w.finish()
+    b = bag.open_bag(d, require_metadata=False)
+    assert [t for t, _ in b.read_raw('/clock')] == [0, 1_000_000, 2_000_000]
+    assert b.log_times(['/clock'])['/clock'].tolist() == [0, 1_000_000, 2_000_000]
+    assert b.raw('/clock').message(0) == clock.pack(0)

@@ -294,16 +294,33 @@ class Bag:
         want = [t for t in topics if t not in self._raw]
         for t in want:
             self.require(t)
-        if want:
+        if want and not self.summary.chunk_indexes:  # messages outside chunks: not ours
+            self._raw.update(self._unchunked(want))
+        elif want:
             got = self._indexed(lambda f: f.read_many([self._cids[t] for t in want]))
             self._raw.update({t: got[self._cids[t]] for t in want})
+
+    def _unchunked(self, topics: list[str]) -> dict[str, RawTopic]:
+        """``raw`` of an MCAP file without chunks (another writer's), via the mcap reader."""
+        got: dict[str, list[tuple[int, bytes]]] = {t: [] for t in topics}
+        for topic, t, data in self._iter(topics):
+            got[topic].append((t, data))
+        out = {}
+        for topic, items in got.items():
+            sizes = np.array([len(d) for _, d in items], np.int64)
+            starts = np.zeros(len(items), np.int64)
+            np.cumsum(sizes[:-1], out=starts[1:])
+            out[topic] = RawTopic(np.array([t for t, _ in items], np.int64),
+                                  np.frombuffer(b''.join(d for _, d in items), np.uint8),
+                                  starts, sizes)
+        return out
 
     def read_raw(self, topic: str) -> Iterator[tuple[int, bytes]]:
         """Yield ``(t_ns, serialized CDR bytes)`` of ``topic`` in log-time order (one chunk
         in memory at a time)."""
         self.require(topic)
-        if topic in self._raw:
-            raw = self._raw[topic]
+        if topic in self._raw or not self.summary.chunk_indexes:
+            raw = self.raw(topic)
             for i, t in enumerate(raw.t_ns.tolist()):
                 yield t, raw.message(i)
             return
@@ -348,6 +365,8 @@ class Bag:
         names = sorted(self._types) if topics is None else list(topics)
         for t in names:
             self.require(t)
+        if not self.summary.chunk_indexes:
+            return {t: self.raw(t).t_ns for t in names}
         return self._indexed(lambda f: {
             t: self._raw[t].t_ns if t in self._raw else f.log_times(self._cids[t])
             for t in names})
