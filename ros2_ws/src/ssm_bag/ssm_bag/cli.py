@@ -3,6 +3,7 @@
     scripts/bag info BAG      topics, types, counts, time span (and the recording report)
     scripts/bag check BAG     verify the file and the stamp grid of every topic; exit 1 if not clean
     scripts/bag repair BAG    recover a truncated bag (see ssm_bag.repair); --json for the report
+    scripts/bag play BAG      publish it on live topics (ssm_playback.play: the shim dispatches it)
 """
 from __future__ import annotations
 
@@ -89,7 +90,9 @@ def cmd_repair(args: argparse.Namespace) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point; BagErrors become one line on stderr and exit code 2."""
-    ap = argparse.ArgumentParser(prog='scripts/bag', description=__doc__.split('\n')[0])
+    ap = argparse.ArgumentParser(prog='scripts/bag', description=__doc__.split('\n')[0],
+                                 epilog='scripts/bag play BAG --help: playback onto live topics '
+                                        '(package ssm_playback)')
     sub = ap.add_subparsers(dest='cmd', required=True)
     for name, fn in (('info', cmd_info), ('check', cmd_check), ('repair', cmd_repair)):
         p = sub.add_parser(name, help=fn.__doc__)

@@ -1,0 +1,1 @@
+"""ssm_playback: bags back onto the graph (scripts/bag play) and the controller replayed on recorded frames (scripts/replay)."""

@@ -1,0 +1,100 @@
+"""The publishing side of ``scripts/bag play``: one rclpy node, one publisher per topic.
+
+Each message goes out as the recorded serialized CDR bytes (``Publisher.publish(bytes)``,
+as the graph's own nodes publish theirs, see ``ssm_common.raw_cdr``), so a subscriber
+receives exactly the recorded bytes. QoS as recorded by the graph: 1 kHz streams reliable
+transient local keep-last ``STREAM_DEPTH``, latched topics reliable transient local depth 1
+(``ssm_common.qos``, by the topic table ``ssm_common.topics``). A generated ``--clock`` tick
+is a ``rosgraph_msgs/Clock`` of the bag time.
+
+Lockstep (``settle``): ``Publisher.wait_for_all_acked`` blocks until every matched reliable
+subscriber has acknowledged everything published so far, so the player never runs more than
+one window (``LOCKSTEP_WINDOW_NS`` of bag time) ahead of the slowest subscriber's queue and
+never overwrites a message a subscriber has not yet received. A keep-all subscriber (or
+one whose callbacks keep up within its queue depth, 1000 for the graph's nodes) receives
+every message however slow it is; a best-effort subscriber is not waited for.
+"""
+from __future__ import annotations
+
+import importlib
+import threading
+import time
+
+from rclpy.context import Context
+from rclpy.duration import Duration
+from rclpy.node import Node
+from rclpy.publisher import Publisher
+
+from ssm_common import qos, raw_cdr
+from ssm_playback.stream import PlayTopic
+
+#: bag time the lockstep player may run ahead of the acknowledgements [ns]: 10 ms, about 70
+#: messages of an ssm-sim bag, far below any subscriber's queue depth
+LOCKSTEP_WINDOW_NS = 10_000_000
+#: wall time of one wait for acknowledgements before the stop flag is looked at again [s]
+ACK_POLL_S = 0.1
+
+
+def message_class(msgtype: str) -> type:
+    """The rclpy message class of ``pkg/msg/Type``."""
+    pkg, kind, name = msgtype.split('/')
+    return getattr(importlib.import_module(f'{pkg}.{kind}'), name)
+
+
+class Player:
+    """Publishers of a playback.
+
+    Args:
+        context: an initialised rclpy Context.
+        topics: what to publish (``stream.plan_topics``), indexed as the stream's items are.
+        node_name: the player's node name.
+    """
+
+    def __init__(self, context: Context, topics: list[PlayTopic],
+                 node_name: str = 'ssm_bag_player') -> None:
+        self.node = Node(node_name, context=context, start_parameter_services=False)
+        self.topics = topics
+        self.publishers: list[Publisher] = [
+            self.node.create_publisher(message_class(t.msgtype), t.name,
+                                       qos.latched() if t.latched else qos.stream())
+            for t in topics]
+        self._clock = raw_cdr.ClockWriter()
+        self._unacked: set[int] = set()
+        self.published = [0] * len(topics)
+
+    def publish(self, index: int, t_ns: int, data: bytes | None) -> None:
+        """Publish one item of the stream (``data`` None: a clock tick of bag time ``t_ns``)."""
+        self.publishers[index].publish(self._clock.pack(t_ns) if data is None else data)
+        self.published[index] += 1
+        self._unacked.add(index)
+
+    def settle(self, stop: threading.Event) -> bool:
+        """Wait until every matched reliable subscriber acknowledged all that was published.
+
+        Returns False if ``stop`` was set while waiting.
+        """
+        for index in sorted(self._unacked):
+            pub = self.publishers[index]
+            while not pub.wait_for_all_acked(Duration(seconds=ACK_POLL_S)):
+                if stop.is_set():
+                    return False
+        self._unacked.clear()
+        return True
+
+    def subscriber_counts(self) -> list[int]:
+        """Matched subscriptions per topic."""
+        return [p.get_subscription_count() for p in self.publishers]
+
+    def wait_for_subscribers(self, n: int, timeout_s: float, stop: threading.Event) -> list[str]:
+        """Wait up to ``timeout_s`` until every topic has ``n`` subscribers; the topics that
+        still have fewer (empty: all have them)."""
+        deadline = time.monotonic() + timeout_s
+        while True:
+            short = [t.name for t, c in zip(self.topics, self.subscriber_counts()) if c < n]
+            if not short or stop.is_set() or time.monotonic() >= deadline:
+                return short
+            time.sleep(0.02)
+
+    def close(self) -> None:
+        """Destroy the node (and its publishers)."""
+        self.node.destroy_node()
