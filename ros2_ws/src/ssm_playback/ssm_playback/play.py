@@ -24,7 +24,7 @@ from pathlib import Path
 
 from ssm_bag import BagError, bag_dir_of, open_bag
 from ssm_playback.pacing import Pacer
-from ssm_playback.player import LOCKSTEP_WINDOW_NS, Player
+from ssm_playback.player import LOCKSTEP_WINDOW_NS, Player, use_lockstep_profile
 from ssm_playback.stream import PlaybackError, ReadAhead, messages, parse_remaps, plan_topics
 
 EXIT_OK, EXIT_NO_SUBSCRIBERS, EXIT_BAD_INPUT = 0, 1, 2
@@ -182,6 +182,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f'error: {exc}', file=sys.stderr)
         return EXIT_BAD_INPUT
 
+    if args.lockstep:
+        use_lockstep_profile()
     import rclpy
     from rclpy.signals import SignalHandlerOptions
     stop = threading.Event()

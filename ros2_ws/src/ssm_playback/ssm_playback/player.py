@@ -10,15 +10,20 @@ is a ``rosgraph_msgs/Clock`` of the bag time.
 Lockstep (``settle``): ``Publisher.wait_for_all_acked`` blocks until every matched reliable
 subscriber has acknowledged everything published so far, so the player never runs more than
 one window (``LOCKSTEP_WINDOW_NS`` of bag time) ahead of the slowest subscriber's queue and
-never overwrites a message a subscriber has not yet received. A keep-all subscriber (or
+never overwrites a message a subscriber has not yet received. Fast DDS acknowledges on the
+writer's heartbeat, every 3 s by default, which would make each window wait that long: the
+lockstep player loads ``fastdds_player.xml`` (a 1 ms heartbeat for its own writers, nothing
+else changed) through ``FASTRTPS_DEFAULT_PROFILES_FILE`` unless that is already set. A keep-all subscriber (or
 one whose callbacks keep up within its queue depth, 1000 for the graph's nodes) receives
 every message however slow it is; a best-effort subscriber is not waited for.
 """
 from __future__ import annotations
 
 import importlib
+import os
 import threading
 import time
+from pathlib import Path
 
 from rclpy.context import Context
 from rclpy.duration import Duration
@@ -33,6 +38,19 @@ from ssm_playback.stream import PlayTopic
 LOCKSTEP_WINDOW_NS = 10_000_000
 #: wall time of one wait for acknowledgements before the stop flag is looked at again [s]
 ACK_POLL_S = 0.1
+
+
+#: the lockstep player's Fast DDS profile (1 ms writer heartbeat)
+FASTDDS_PROFILE = Path(__file__).with_name('fastdds_player.xml')
+
+
+def use_lockstep_profile() -> bool:
+    """Point Fast DDS at ``FASTDDS_PROFILE`` (before the first node is made); False when the
+    user's own ``FASTRTPS_DEFAULT_PROFILES_FILE`` is kept."""
+    if os.environ.get('FASTRTPS_DEFAULT_PROFILES_FILE'):
+        return False
+    os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(FASTDDS_PROFILE)
+    return True
 
 
 def message_class(msgtype: str) -> type:

@@ -146,44 +146,49 @@ def messages(bag: Bag, topics: list[PlayTopic], start_ns: int, end_ns: int,
 
 
 class ReadAhead:
-    """Reads an item stream on a thread, at most ``depth`` items ahead of ``get``.
+    """Reads an item stream on a thread, at most about ``depth`` items ahead of the consumer.
 
-    An exception of the reader (a damaged chunk: ``BagCorruptError``) is raised by ``get``.
+    Items cross the thread in batches of up to ``BATCH`` (one queue hand-over per batch, not
+    per message). An exception of the reader (a damaged chunk: ``BagCorruptError``) is
+    raised by the iteration.
     """
 
+    BATCH = 64
     _END = object()
 
     def __init__(self, items: Iterator[Item], depth: int) -> None:
         if depth < 1:
             raise PlaybackError(f'--read-ahead {depth}: must be at least 1 message')
-        self._queue: queue.Queue = queue.Queue(maxsize=depth)
+        self._batch = min(self.BATCH, depth)
+        self._queue: queue.Queue = queue.Queue(maxsize=max(1, depth // self._batch))
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, args=(items,), daemon=True,
                                         name='bag-read-ahead')
         self._thread.start()
 
     def _run(self, items: Iterator[Item]) -> None:
+        batch: list[Item] = []
         try:
             for item in items:
-                while not self._stop.is_set():
-                    try:
-                        self._queue.put(item, timeout=0.1)
-                        break
-                    except queue.Full:
-                        continue
-                if self._stop.is_set():
-                    return
-            self._put(self._END)
+                batch.append(item)
+                if len(batch) >= self._batch:
+                    if not self._put(batch):
+                        return
+                    batch = []
+            end: object = self._END
         except BaseException as exc:  # noqa: BLE001 - handed to the consumer
-            self._put(exc)
+            end = exc
+        if (not batch or self._put(batch)):
+            self._put(end)
 
-    def _put(self, obj: object) -> None:
+    def _put(self, obj: object) -> bool:
         while not self._stop.is_set():
             try:
                 self._queue.put(obj, timeout=0.1)
-                return
+                return True
             except queue.Full:
                 continue
+        return False
 
     def __iter__(self) -> Iterator[Item]:
         while True:
@@ -192,7 +197,7 @@ class ReadAhead:
                 return
             if isinstance(obj, BaseException):
                 raise obj
-            yield obj  # type: ignore[misc]
+            yield from obj  # type: ignore[misc]
 
     def close(self) -> None:
         """Stop the reader thread (at most one queue timeout later)."""

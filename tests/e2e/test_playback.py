@@ -1,0 +1,168 @@
+"""A recorded 2 s run played back (``scripts/bag play``) and replayed (``scripts/replay``).
+
+One short recorded run serves every test. Playback in lockstep into a keep-all subscriber:
+every message of every topic arrives, in the recorded order, with the recorded bytes; the
+generated ``--clock`` is monotonic and equals the recorded sim clock. Replay with the
+recorded parameters is byte-identical to the recorded commands; with a changed steering
+ratio it reports what differs.
+"""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+
+import pytest
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from graph_runner import run_launcher
+from ssm_bag import open_bag
+from ssm_common import raw_cdr
+from ssm_playback.player import message_class
+
+PLAY = [sys.executable, '-m', 'ssm_playback.play']
+REPLAY = [sys.executable, '-m', 'ssm_playback.replay_cli']
+
+
+@pytest.fixture(scope='module')
+def run_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp('recorded') / 'run'
+    res = run_launcher(['--duration', '2', '--no-analysis', '--out', str(out)])
+    assert res.returncode == 0, res.stderr
+    return out
+
+
+def _subscribe_all(ros_context, topics: dict[str, str]):
+    """A keep-all reliable subscriber on every topic; returns (executor, received bytes)."""
+    import rclpy
+    node = rclpy.create_node('playback_sink', context=ros_context)
+    qos = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    got: dict[str, list[bytes]] = {t: [] for t in topics}
+    for topic, msgtype in topics.items():
+        node.create_subscription(message_class(msgtype), topic, got[topic].append, qos, raw=True)
+    ex = SingleThreadedExecutor(context=ros_context)
+    ex.add_node(node)
+    return ex, got
+
+
+def _play_into(ex, got, argv, expected_total, timeout=180.0):
+    proc = subprocess.Popen(PLAY + argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, env=dict(os.environ), stdin=subprocess.DEVNULL)
+    deadline = time.monotonic() + timeout
+    try:
+        while time.monotonic() < deadline:
+            ex.spin_once(timeout_sec=0.05)
+            if proc.poll() is not None and sum(map(len, got.values())) >= expected_total:
+                break
+        for _ in range(20):  # anything still in flight
+            ex.spin_once(timeout_sec=0.01)
+        out, err = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    return proc.returncode, out, err
+
+
+def test_lockstep_playback_delivers_every_recorded_message_with_its_bytes(run_dir, ros_context):
+    bag = open_bag(run_dir / 'bag')
+    topics = bag.topics()
+    recorded = {t: [d for _, d in bag.read_raw(t)] for t in topics}
+    clock_recorded = [t for t, _ in bag.read_raw('/clock')]
+    ex, got = _subscribe_all(ros_context, topics)
+    code, out, err = _play_into(ex, got, [str(run_dir), '--lockstep', '--clock', '--quiet',
+                                          '--wait-for-subscribers', '1'],
+                                sum(map(len, recorded.values())))
+    assert code == 0, err
+    assert 'played' in out
+    for topic in sorted(set(topics) - {'/clock'}):
+        assert len(got[topic]) == len(recorded[topic]), topic
+        assert got[topic] == recorded[topic], f'{topic}: bytes or order differ'
+    clock = [raw_cdr.clock_ns(d) for d in got['/clock']]
+    assert all(b > a for a, b in zip(clock, clock[1:]))  # monotonic
+    assert clock == clock_recorded  # the bag's time, 1 kHz: the recorded sim clock
+
+
+def test_paced_playback_with_offset_topics_and_remap(run_dir, ros_context):
+    ex, got = _subscribe_all(ros_context, {'/replayed/joints': 'sensor_msgs/msg/JointState',
+                                           '/clock': 'rosgraph_msgs/msg/Clock'})
+    code, out, err = _play_into(ex, got, [
+        str(run_dir), '--rate', '4', '--start-offset', '1.5', '--quiet',
+        '--topics', '/ssm/vehicle/joint_states', '--remap',
+        '/ssm/vehicle/joint_states:=/replayed/joints', '--wait-for-subscribers', '1'], 500)
+    assert code == 0, err
+    bag = open_bag(run_dir / 'bag')
+    want = [d for t, d in bag.read_raw('/ssm/vehicle/joint_states') if t >= 1_500_000_000]
+    assert got['/replayed/joints'] == want
+    assert got['/clock'] == []  # not asked for: /clock was not played
+
+
+def test_a_damaged_bag_is_refused_with_the_repair_hint(run_dir, tmp_path):
+    bag = tmp_path / 'bag'
+    shutil.copytree(run_dir / 'bag', bag)
+    mcap = next(bag.glob('*.mcap'))
+    with mcap.open('r+b') as f:
+        f.truncate(mcap.stat().st_size // 2)
+    res = subprocess.run(PLAY + [str(bag), '--quiet'], capture_output=True, text=True,
+                         timeout=60, stdin=subprocess.DEVNULL)
+    assert res.returncode == 2
+    assert 'scripts/bag repair' in res.stderr and res.stderr.count('\n') == 1
+
+
+@pytest.mark.parametrize('argv, words', [
+    (['--rate', '0'], ['--rate', '> 0']),
+    (['--topics', '/nope'], ['/nope', 'available']),
+    (['--start-offset', '99'], ['--start-offset', 'lasts only']),
+])
+def test_bad_options_are_one_line_and_exit_2(run_dir, argv, words):
+    res = subprocess.run(PLAY + [str(run_dir)] + argv, capture_output=True, text=True,
+                         timeout=60, stdin=subprocess.DEVNULL)
+    assert res.returncode == 2, res.stderr
+    for w in words:
+        assert w in res.stderr
+
+
+def test_replay_with_the_recorded_parameters_is_identical(run_dir, tmp_path):
+    res = subprocess.run(REPLAY + [str(run_dir), '--out', str(tmp_path / 'same')],
+                         capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    assert ': identical' in res.stdout
+    report = json.loads((tmp_path / 'same' / 'comparison.json').read_text())
+    assert report['identical'] and report['commands']['identical'] == 2000
+    replayed = open_bag(tmp_path / 'same' / 'bag')
+    recorded = open_bag(run_dir / 'bag')
+    for topic in ('/ssm/controller/command', '/ssm/controller/log'):
+        assert list(replayed.read_raw(topic)) == list(recorded.read_raw(topic))
+
+
+def test_replay_with_a_changed_ratio_says_what_differs(run_dir, tmp_path):
+    res = subprocess.run(REPLAY + [str(run_dir), '--out', str(tmp_path / 'r15'),
+                                   '--param', 'controller.steer_ratio=-1.5'],
+                         capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    report = json.loads((tmp_path / 'r15' / 'comparison.json').read_text())
+    assert not report['identical'] and report['changed_parameters'] == {'steer_ratio': -1.5}
+    cmd = report['commands']
+    # open loop, the arm law does not involve the ratio: its targets are unchanged, while the
+    # steering target is -1.5/-2 of the recorded one wherever the arm is not at 0
+    assert cmd['arm_target']['differ'] == 0
+    assert cmd['steer_target']['differ'] > 0 and cmd['steer_target']['max_abs'] > 0.01
+    rec = open_bag(run_dir / 'bag')
+    steer = [raw_cdr.read_joint_state(d).position[1] for _, d in rec.read_raw('/ssm/controller/command')]
+    assert cmd['steer_target']['max_abs'] == pytest.approx(max(abs(s) for s in steer) / 4, rel=1e-9)
+    assert f'{cmd["differ"]} of 2000 commands differ' in res.stdout
+    assert (tmp_path / 'r15' / 'replay.png').stat().st_size > 10_000
+
+
+def test_replay_refuses_a_bad_parameter(run_dir, tmp_path):
+    res = subprocess.run(REPLAY + [str(run_dir), '--out', str(tmp_path / 'x'),
+                                   '--param', 'controller.kp=9'],
+                         capture_output=True, text=True, timeout=120)
+    assert res.returncode == 2
+    assert 'kp' in res.stderr and '[0, 5]' in res.stderr
+    assert not (tmp_path / 'x').exists()
