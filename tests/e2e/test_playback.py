@@ -166,3 +166,45 @@ def test_replay_refuses_a_bad_parameter(run_dir, tmp_path):
     assert res.returncode == 2
     assert 'kp' in res.stderr and '[0, 5]' in res.stderr
     assert not (tmp_path / 'x').exists()
+
+
+def _resolve(msg, parts):
+    for p in parts:
+        msg = msg[p] if isinstance(p, int) else getattr(msg, p)
+    return msg
+
+
+def test_the_foxglove_layout_references_only_what_a_recorded_bag_has(run_dir):
+    """foxglove/ssm.json (shipped): every topic and field path it names exists in a recorded
+    bag, with a number at its end, and each named scalar (``.position[i]``) is the one its
+    label names."""
+    from pathlib import Path
+    from ssm_view.layout import named_label, referenced_paths, split_path
+    doc = json.loads((Path(__file__).resolve().parents[2] / 'foxglove' / 'ssm.json').read_text())
+    bag = open_bag(run_dir / 'bag')
+    topics = set(bag.topics())
+    paths = referenced_paths(doc)
+    assert len(paths) >= 15
+    named_topics = set()
+    for path, label in paths:
+        topic, parts = split_path(path, topics)
+        _, first = next(iter(bag.read(topic)))
+        value = _resolve(first, parts)  # AttributeError / IndexError: the path is wrong
+        if parts:
+            assert isinstance(value, (int, float, str)), f'{path} is not a value'
+        named = named_label(path)
+        if named is not None:
+            assert first.name[named[1]] == label, f'{path} is {first.name[named[1]]}, not {label}'
+            named_topics.add(topic)
+    assert named_topics == {'/ssm/controller/log', '/ssm/vehicle/tyre_state'}
+    assert {split_path(p, topics)[0] for p, _ in paths} >= {
+        '/ssm/camera/image_raw', '/ssm/vehicle/odom', '/ssm/mocap/markers',
+        '/ssm/controller/state'}
+
+
+def test_the_shipped_layout_is_what_the_generator_makes_of_a_recorded_bag(run_dir, tmp_path):
+    from pathlib import Path
+    from ssm_view.layout import main
+    assert main([str(run_dir), str(tmp_path / 'ssm.json')]) == 0
+    shipped = Path(__file__).resolve().parents[2] / 'foxglove' / 'ssm.json'
+    assert (tmp_path / 'ssm.json').read_text() == shipped.read_text()

@@ -28,6 +28,7 @@ ALLOWED: dict[str, set[str]] = {
                     'ssm_bag', 'ssm_recorder', 'ssm_analysis'},
     'ssm_tools': {'ssm_common'},
     'ssm_playback': {'ssm_common', 'ssm_bag', 'ssm_controller'},
+    'ssm_view': {'ssm_common', 'ssm_bag'},
     'ssm_bench': None,  # type: ignore[dict-item]  # benchmarks may import anything
 }
 NODE_PACKAGES = ('ssm_vehicle_sim', 'ssm_camera', 'ssm_controller', 'ssm_mocap', 'ssm_recorder')

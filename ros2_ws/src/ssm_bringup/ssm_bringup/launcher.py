@@ -72,6 +72,9 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
                     help='ROS_DOMAIN_ID of the run: auto (default) takes the caller\'s domain when '
                          'no other ssm-sim graph is on it, else a free one, and prints it; N takes '
                          'domain N or refuses when it is busy; env takes the caller\'s without a check')
+    ap.add_argument('--foxglove', nargs='?', type=int, const=8765, metavar='PORT',
+                    help='also serve the topics to Foxglove on ws://127.0.0.1:PORT (default '
+                         '8765; the view node of ssm_view, not a follower: it never slows the run)')
     ap.add_argument('--compose', action='store_true',
                     help='run every node in one process (separate nodes, one executor): faster, '
                          'less isolated; logs in OUT/logs/graph.log')
@@ -287,6 +290,15 @@ def take_domain(args: argparse.Namespace, out: Path) -> domains.DomainLease:
     return lease
 
 
+def view_process(port: int, out: Path) -> NodeProcess:
+    """``--foxglove PORT``: the Foxglove live view (``ssm_view``), beside the graph but not of
+    it (the plant neither waits for it nor follows it); its log is OUT/logs/view.log."""
+    spec = graph_desc.NodeSpec(name='view', package='ssm_view', executable='view', params=(),
+                               params_class='ssm_view.core.params:ViewParams')
+    return NodeProcess(spec, node_argv(spec, []) + ['-p', f'port:={port}'],
+                       out / 'logs' / 'view.log')
+
+
 def run(args: argparse.Namespace) -> int:
     plan = build_plan(args)
     out = prepare_out(args)
@@ -306,6 +318,8 @@ def _run(args: argparse.Namespace, plan: dict[str, Any], out: Path, domain: int)
     for spec in [] if procs else plan['nodes']:
         files = graph_desc.param_files(spec) + [scenario, extra]
         procs.append(NodeProcess(spec, node_argv(spec, files), out / 'logs' / f'{spec.name}.log'))
+    if getattr(args, 'foxglove', None) is not None:
+        procs.append(view_process(args.foxglove, out))
     g = Graph(procs)
     stop_signal: list[int] = []
 

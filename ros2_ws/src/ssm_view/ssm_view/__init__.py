@@ -1,0 +1,1 @@
+"""ssm_view: watching ssm-sim in Foxglove (live view node, layout)."""

@@ -1,0 +1,1 @@
+"""ROS-free parts of the live view: parameters and decimation."""

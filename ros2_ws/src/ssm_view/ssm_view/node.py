@@ -1,0 +1,143 @@
+"""Node ``view``: the graph's topics, decimated, on a Foxglove WebSocket server (foxglove-sdk).
+
+Open ``ws://HOST:PORT`` in Foxglove ("Open connection", Foxglove WebSocket) to watch a run
+while it happens; load ``foxglove/ssm.json`` for the layout. Each topic of the contract
+(``ssm_common.topics``) becomes a channel with its ROS 2 message definition (``ros2msg``,
+from the rosbags Jazzy typestore, as in the bags) and the CDR bytes as they came off the
+graph (raw subscriptions: no conversion), with log time = the message's stamp (sim time).
+Frames are forwarded at ``image_rate``, the fast streams at ``scalar_rate`` (wall clock),
+the rest whole (``core.decimate``).
+
+It never slows the graph: it is not a follower (the plant neither waits for it to start nor
+for its progress), and its stream subscriptions are best effort and volatile, so a writer
+never waits for it (the latched topics are read reliable transient local depth 1, which
+cannot hold a writer back either: keep-last 1). The server drops what a slow client cannot
+take (foxglove-sdk's per-client backlog). A latched topic's newest message is forwarded again
+when a client subscribes to it (within ``RESEND_PERIOD_S``), so a viewer that connects
+mid-run still gets camera_info and the controller state.
+"""
+from __future__ import annotations
+
+import sys
+import threading
+
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from ssm_bag.writer import typestore
+from ssm_common import qos, spin
+from ssm_common.ros_params import declare_params
+from ssm_common.topics import DEFAULT_TOPICS, TOPICS, TopicSpec
+from ssm_view.core.decimate import Decimator, header_stamp_ns, interval_for
+from ssm_view.core.params import ViewParams
+
+#: the topics the view forwards: what the recorder records, and the plant's status
+VIEW_TOPICS: tuple[str, ...] = DEFAULT_TOPICS + ('/ssm/vehicle/status',)
+#: depth of the best-effort stream subscriptions (the view wants the newest, not all)
+STREAM_VIEW_DEPTH = 10
+#: how often newly subscribed latched channels get their newest message again [s]
+RESEND_PERIOD_S = 0.1
+
+
+class _Subscriptions:
+    """foxglove-sdk server listener: notes the channels clients subscribe to (called on the
+    server's thread; the node's timer does the logging)."""
+
+    def __init__(self) -> None:
+        self.lock = threading.Lock()
+        self.new: set[str] = set()
+
+    def on_subscribe(self, client, channel) -> None:
+        with self.lock:
+            self.new.add(channel.topic)
+
+    def take(self) -> set[str]:
+        with self.lock:
+            out, self.new = self.new, set()
+        return out
+
+
+def message_class(msgtype: str) -> type:
+    """The rclpy message class of ``pkg/msg/Type``."""
+    import importlib
+    pkg, kind, name = msgtype.split('/')
+    return getattr(importlib.import_module(f'{pkg}.{kind}'), name)
+
+
+def view_qos(spec: TopicSpec) -> QoSProfile:
+    """Best effort volatile for streams; the latched profile for latched topics."""
+    if spec.latched:
+        return qos.latched()
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=STREAM_VIEW_DEPTH,
+                      reliability=ReliabilityPolicy.BEST_EFFORT,
+                      durability=DurabilityPolicy.VOLATILE)
+
+
+class ViewNode(Node):
+    """Subscribes to ``VIEW_TOPICS`` and forwards them to the Foxglove server it runs."""
+
+    def __init__(self, context, stop: spin.StopFlag | None = None, **kwargs) -> None:
+        super().__init__('view', context=context, **kwargs)
+        import foxglove
+        self.params: ViewParams = declare_params(self, ViewParams)
+        p = self.params
+        try:
+            self._listener = _Subscriptions()
+            self.server = foxglove.start_server(name='ssm-sim', host=p.host, port=p.port,
+                                                server_listener=self._listener)
+        except Exception as exc:  # noqa: BLE001 - foxglove raises its own error types
+            raise spin.NodeFailure(f'cannot serve Foxglove on {p.host}:{p.port}: {exc}; choose '
+                                   f'another port (scripts/view --port N)') from exc
+        self.port = self.server.port
+        ts = typestore()
+        self._now_ns = 0  # newest stamp seen: the log time of messages without a stamp
+        self.channels = {}
+        self.decimators = {}
+        self._latched: dict[str, tuple[bytes, int]] = {}  # newest message of each latched topic
+        for name in VIEW_TOPICS:
+            spec = TOPICS[name]
+            text, _ = ts.generate_msgdef(spec.msgtype, ros_version=2)
+            self.channels[name] = foxglove.Channel(
+                name, message_encoding='cdr',
+                schema=foxglove.Schema(name=spec.msgtype, encoding='ros2msg', data=text.encode()))
+            self.decimators[name] = Decimator(interval_for(spec, p.image_rate, p.scalar_rate))
+            self.create_subscription(message_class(spec.msgtype), name,
+                                     self._forwarder(name, spec.stamp != 'last_clock',
+                                                     spec.latched),
+                                     view_qos(spec), raw=True)
+        self.create_timer(RESEND_PERIOD_S, self._resend_latched)
+        self.get_logger().info(f'Foxglove WebSocket server on ws://{p.host}:{self.port} '
+                               f'({len(self.channels)} channels)')
+
+    def _resend_latched(self) -> None:
+        for topic in self._listener.take():
+            if topic in self._latched:
+                data, t = self._latched[topic]
+                self.channels[topic].log(data, log_time=t)
+
+    def _forwarder(self, name: str, stamped: bool, latched: bool):
+        channel, decimator = self.channels[name], self.decimators[name]
+
+        def forward(data: bytes) -> None:
+            if stamped:
+                try:
+                    t = header_stamp_ns(data)
+                except ValueError:
+                    return
+                self._now_ns = max(self._now_ns, t)
+            else:
+                t = self._now_ns
+            if latched:
+                self._latched[name] = (data, t)
+            if decimator.take():
+                channel.log(data, log_time=t)
+        return forward
+
+    def close(self) -> None:
+        """Stop the server (clients see the connection close)."""
+        self.server.stop()
+
+
+def main(args=None) -> None:
+    """Console script ``view``."""
+    sys.exit(spin.run(ViewNode, name='view', args=args, executor='single_threaded'))
