@@ -23,7 +23,9 @@ Sections (each figure is the median of ``--repeat`` runs, with min and max):
   graph can reach on this machine with rclpy + Fast DDS;
 * ``record``, ``analysis``, ``e2e`` (``ssm_bench.pipeline``): recording overhead and bag
   size, the analysis against the code of ``--ref`` on the same bag (``--analysis-bag``, else
-  the ``record`` section's bag), and ``./scripts/run`` from command to summary.
+  the ``record`` section's bag), and ``./scripts/run`` from command to summary;
+* ``playback``, ``foxglove``: ``scripts/bag play`` of a recorded run and the live view's
+  cost to the lockstep graph (``ssm_bench.playback``).
 
 Targets are reported (PASS / FAIL column, on the median; counts that must be zero on the
 worst repetition), never asserted; exit code 0 unless a run could
@@ -43,6 +45,7 @@ from pathlib import Path
 
 from ssm_bench import floor as bench_floor, graph_run as bench_graph, parts as bench_parts
 from ssm_bench import pipeline
+from ssm_bench import playback as bench_playback
 
 #: (section, figure) -> (comparison, threshold, text)
 TARGETS = {
@@ -62,14 +65,18 @@ TARGETS = {
     ('analysis', 'wall_per_sim_s'): ('<', 0.1, '< 10 % of sim time'),
     ('analysis', 'metrics_differ'): ('==', 0, 'metrics.json = --ref\'s'),
     ('e2e', 'e2e_excess_s'): ('<', 5.0, 'wall < 1.3 x stepping + 5 s'),
+    ('playback', 'lockstep_rtf'): ('>=', 2.0, 'bag play --lockstep into one subscriber >= 2x real time'),
+    ('playback', 'lockstep_missing'): ('==', 0, 'the subscriber misses nothing'),
+    ('playback', 'rate2_over_rate1'): ('<', 0.55, '--rate 2 halves the wall time'),
+    ('foxglove', 'rtf_ratio'): ('>=', 0.9, 'lockstep RTF with --foxglove and a client within 10 %'),
 }
 #: figures where a larger value is better (for the --compare wording)
 HIGHER_IS_BETTER = ('rtf', 'rtf_cpu', 'camera_rate_hz', 'recorder_msgs_per_s', 'recorder_mb_per_s',
                     'steps_per_s', 'rtf_bound', 'rtf_ratio', 'speedup_wall', 'speedup_cpu',
-                    'speedup_data_cpu')
+                    'speedup_data_cpu', 'lockstep_rtf', 'rtf_with', 'rtf_without')
 MOVE = 0.10
 SECTIONS = ('lockstep', 'compose', 'realtime', 'components', 'headless', 'floor', 'record',
-            'analysis', 'e2e')
+            'analysis', 'e2e', 'playback', 'foxglove')
 
 
 def machine() -> dict:
@@ -282,6 +289,21 @@ def run(args) -> dict:
             if f:
                 samples['e2e'].append(f)
             _log(f'e2e {i + 1}/{args.repeat}: {f}')
+        for section in ('playback', 'foxglove'):
+            if section not in sections:
+                continue
+            try:
+                if section == 'playback':
+                    bag = bench_playback.record(out / f'playback-{i}', args.duration, args.seed)
+                    fig = bench_playback.playback_figures(bag, args.duration)
+                else:
+                    fig = bench_playback.foxglove_figures(out / f'foxglove-{i}', args.duration,
+                                                          args.seed)
+                samples[section].append(fig)
+                raw[section].append({'exit_code': 0, **fig})
+            except (RuntimeError, OSError, ValueError) as exc:
+                raw[section].append({'exit_code': 1, 'error': str(exc)})
+            _log(f'{section} {i + 1}/{args.repeat}: {raw[section][-1]}')
     if ref is not None:
         ref[0].cleanup()
     result = {'out': str(out), 'machine': {**machine(), 'loadavg_start': load_start}, 'command': ['scripts/bench'] + list(args.argv),
