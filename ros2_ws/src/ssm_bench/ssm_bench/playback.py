@@ -29,9 +29,9 @@ _PLAYED = re.compile(r'([\d.]+) s of bag time in ([\d.]+) s')
 def private_domain(out: Path):
     """A DDS domain of this benchmark's own (``ssm_bringup.domains``: lock file + probe), so
     that the player and its subscriber meet no other graph; ``release()`` it after."""
-    from ssm_bringup import domains
-    return domains.acquire('auto', dict(os.environ), ['ssm_bag_player', 'bench_sink'],
-                           {'pid': os.getpid(), 'out': str(out)})
+    from ssm_bringup import domains, graph
+    names = [n.name for n in graph.load_graph()] + ['ssm_launcher', 'ssm_bag_player', 'bench_sink']
+    return domains.acquire('auto', dict(os.environ), names, {'pid': os.getpid(), 'out': str(out)})
 
 
 def _play(argv: list[str], timeout: float, env: dict[str, str]) -> tuple[float, float]:
