@@ -33,6 +33,9 @@ FIGURES = {
                  'read_floor_cpu_s'),
     'e2e': ('e2e_wall_s', 'stepping_wall_s', 'graph_wall_s', 'startup_and_stop_s',
             'analysis_and_launcher_s', 'e2e_excess_s'),
+    'playback': ('lockstep_rtf', 'lockstep_missing', 'lockstep_bytes_identical', 'rate1_wall_s',
+                 'rate2_wall_s', 'rate2_over_rate1'),
+    'foxglove': ('rtf_without', 'rtf_with', 'rtf_ratio', 'client_messages'),
 }
 #: analysis figures that need the pre-issue-17 commit (absent in a clone without it)
 AGAINST_REF = ('ref_wall_s', 'ref_cpu_s', 'ref_data_cpu_s', 'speedup_wall', 'speedup_cpu',

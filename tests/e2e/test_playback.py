@@ -208,3 +208,28 @@ def test_the_shipped_layout_is_what_the_generator_makes_of_a_recorded_bag(run_di
     assert main([str(run_dir), str(tmp_path / 'ssm.json')]) == 0
     shipped = Path(__file__).resolve().parents[2] / 'foxglove' / 'ssm.json'
     assert (tmp_path / 'ssm.json').read_text() == shipped.read_text()
+
+
+def test_loop_plays_again_until_ctrl_c_stops_it_cleanly(run_dir, ros_context):
+    import signal
+    ex, got = _subscribe_all(ros_context, {'/ssm/controller/log': 'sensor_msgs/msg/JointState'})
+    proc = subprocess.Popen(PLAY + [str(run_dir), '--loop', '--rate', '20', '--quiet',
+                                    '--topics', '/ssm/controller/log',
+                                    '--wait-for-subscribers', '1'],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env=dict(os.environ), stdin=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 120
+        while len(got['/ssm/controller/log']) < 450 and time.monotonic() < deadline:
+            ex.spin_once(timeout_sec=0.05)
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    assert proc.returncode == 130, err
+    assert 'stopped by SIGINT' in out
+    recorded = [d for _, d in open_bag(run_dir / 'bag').read_raw('/ssm/controller/log')]
+    log = got['/ssm/controller/log']
+    assert len(log) >= 450 and log[:400] == recorded + recorded  # twice through, in order
