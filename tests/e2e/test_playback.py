@@ -22,7 +22,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from graph_runner import run_launcher
 from ssm_bag import open_bag
 from ssm_common import raw_cdr
-from ssm_playback.player import message_class
+from ssm_common.msg_class import message_class
 
 PLAY = [sys.executable, '-m', 'ssm_playback.play']
 REPLAY = [sys.executable, '-m', 'ssm_playback.replay_cli']

@@ -6,7 +6,6 @@ Ends when it has as many messages as the bag holds, or ``IDLE_S`` after the last
 """
 from __future__ import annotations
 
-import importlib
 import json
 import sys
 import time
@@ -22,6 +21,7 @@ def main(argv: list[str] | None = None) -> int:
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
     from ssm_bag import open_bag
+    from ssm_common.msg_class import message_class
     bag = open_bag(argv[0])
     expected = sum(bag.counts().values())
     ctx = rclpy.Context()
@@ -31,8 +31,7 @@ def main(argv: list[str] | None = None) -> int:
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
     got: dict[str, list[bytes]] = {}
     for topic, msgtype in bag.topics().items():
-        pkg, kind, name = msgtype.split('/')
-        cls = getattr(importlib.import_module(f'{pkg}.{kind}'), name)
+        cls = message_class(msgtype)
         got[topic] = []
         node.create_subscription(cls, topic, got[topic].append, qos, raw=True)
     ex = SingleThreadedExecutor(context=ctx)

@@ -19,7 +19,6 @@ every message however slow it is; a best-effort subscriber is not waited for.
 """
 from __future__ import annotations
 
-import importlib
 import os
 import threading
 import time
@@ -31,6 +30,7 @@ from rclpy.node import Node
 from rclpy.publisher import Publisher
 
 from ssm_common import qos, raw_cdr
+from ssm_common.msg_class import message_class
 from ssm_playback.stream import PlayTopic
 
 #: bag time the lockstep player may run ahead of the acknowledgements [ns]: 10 ms, about 70
@@ -51,12 +51,6 @@ def use_lockstep_profile() -> bool:
         return False
     os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(FASTDDS_PROFILE)
     return True
-
-
-def message_class(msgtype: str) -> type:
-    """The rclpy message class of ``pkg/msg/Type``."""
-    pkg, kind, name = msgtype.split('/')
-    return getattr(importlib.import_module(f'{pkg}.{kind}'), name)
 
 
 class Player:

@@ -26,6 +26,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from ssm_bag.writer import typestore
 from ssm_common import qos, spin
+from ssm_common.msg_class import message_class
 from ssm_common.ros_params import declare_params
 from ssm_common.topics import DEFAULT_TOPICS, TOPICS, TopicSpec
 from ssm_view.core.decimate import Decimator, header_stamp_ns, interval_for
@@ -55,13 +56,6 @@ class _Subscriptions:
         with self.lock:
             out, self.new = self.new, set()
         return out
-
-
-def message_class(msgtype: str) -> type:
-    """The rclpy message class of ``pkg/msg/Type``."""
-    import importlib
-    pkg, kind, name = msgtype.split('/')
-    return getattr(importlib.import_module(f'{pkg}.{kind}'), name)
 
 
 def view_qos(spec: TopicSpec) -> QoSProfile:
