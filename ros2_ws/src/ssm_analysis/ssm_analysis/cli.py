@@ -14,7 +14,7 @@ import sys
 from pathlib import Path
 
 from ssm_analysis import figures, metrics
-from ssm_analysis.run import load_run
+from ssm_analysis.run import CourseFileError, load_run
 from ssm_bag.reader import bag_dir_of
 from ssm_bag.errors import BagError
 
@@ -23,7 +23,12 @@ def summary_lines(m: dict) -> list[str]:
     """Human summary of a metrics dict."""
     o = m.get('overall')
     lines = [f'run {m["run"]}: sim {m["sim_duration_s"] or 0:.3f} s']
-    if o:
+    course = m.get('course') or {}
+    if o and course.get('closed') is False:
+        lines.append(f'  open course {course.get("file")}: front axle reached '
+                     f'{o["progress_reached_m"]:.3f} of {course["length_m"]:.3f} m, front RMS '
+                     f'straight/curve {_mm(o["front_rms_straight"])}/{_mm(o["front_rms_curve"])} mm')
+    elif o:
         lines.append(f'  laps completed {o["laps_completed"]}, mean lap time '
                      + (f'{o["lap_time_mean_s"]:.3f} s' if o['lap_time_mean_s'] else '-'))
         for lap in m['laps']:
@@ -32,6 +37,7 @@ def summary_lines(m: dict) -> list[str]:
                          f'{_mm(lap["front_rms_straight"])}/{_mm(lap["front_rms_curve"])} mm, '
                          f'rear mid-curve offset {_mm(lap["rear_offset_mid_curve_mean"])} mm, '
                          f'drifts {lap["drift_count"]}')
+    if o:
         lines.append(f'  drift episodes {o["drift_count"]} ({o["drift_duration_s"]:.3f} s)')
     for topic, c in m['counts'].items():
         if c['expected'] is not None:
@@ -60,9 +66,9 @@ def _mm(v: float | None) -> str:
     return '-' if v is None else f'{v * 1e3:.1f}'
 
 
-def analyze(bag: Path, out: Path) -> dict:
+def analyze(bag: Path, out: Path, course_file: str | None = None) -> dict:
     """Load the run, write its figures and metrics.json into ``out``; return the metrics."""
-    run = load_run(bag)
+    run = load_run(bag, course_file=course_file)
     figdir = out / 'figures'
     figdir.mkdir(parents=True, exist_ok=True)
     m = metrics.compute(run)
@@ -89,14 +95,19 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog='scripts/analyze', description=__doc__.split('\n')[0])
     ap.add_argument('bag', type=Path, help='bag directory (OUT/bag), or the run folder OUT')
     ap.add_argument('--out', type=Path, default=None, help='output directory')
+    ap.add_argument('--course', default=None, metavar='FILE',
+                    help='course file of the run (default: the one the bag names, else the oval)')
     args = ap.parse_args(argv)
     args.bag = bag_dir_of(args.bag)
     out = args.out or args.bag.resolve().parent
     before = {p for p in ('metrics.json', 'figures/fig4_ground_truth.png', 'figures/fig89_mocap.png')
               if (out / p).exists()}
     try:
-        m = analyze(args.bag, out)
+        m = analyze(args.bag, out, args.course)
     except BagError as exc:
+        print(f'error: {exc}', file=sys.stderr)
+        return 2
+    except CourseFileError as exc:
         print(f'error: {exc}', file=sys.stderr)
         return 2
     print('\n'.join(summary_lines(m)))

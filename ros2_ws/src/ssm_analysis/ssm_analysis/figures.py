@@ -18,6 +18,7 @@ import numpy as np  # noqa: E402
 from ssm_analysis.kinematics import axle_positions, axle_speeds, marker_speed  # noqa: E402
 from ssm_analysis.run import Run  # noqa: E402
 from ssm_vehicle_sim.core.course import Course  # noqa: E402
+from ssm_vehicle_sim.core.path_course import PathCourse  # noqa: E402
 
 DEG = 180.0 / np.pi
 
@@ -26,16 +27,19 @@ def _t(t_ns: np.ndarray) -> np.ndarray:
     return t_ns * 1e-9
 
 
-def draw_course(ax, course: Course) -> None:
-    """Centreline (dashed) and tape edges of the course, equal axes."""
-    c = course.centreline(720)
-    c = np.vstack([c, c[:1]])
-    ax.plot(c[:, 0], c[:, 1], color='0.5', lw=0.8, ls='--', label='course centreline')
+def draw_course(ax, course: Course | PathCourse) -> None:
+    """Centreline (dashed) and tape edges of the course (the oval or a course file), equal axes."""
+    n = max(720, int(course.lap_length / 0.005))
+    ss = np.linspace(0.0, course.lap_length, n, endpoint=not course.closed)
+    pose = np.array([course.pose_at(s) for s in ss])
+    if course.closed:
+        pose = np.vstack([pose, pose[:1]])
+    ax.plot(pose[:, 0], pose[:, 1], color='0.5', lw=0.8, ls='--', label='course centreline')
     w = course.tape_width / 2
+    normal = np.stack([-np.sin(pose[:, 2]), np.cos(pose[:, 2])], axis=1)  # left of travel
     for sign in (-1, 1):
-        r = Course(course.straight_length, course.radius + sign * w, course.start_x,
-                   course.start_y - sign * w, course.tape_width).centreline(720)
-        ax.plot(*np.vstack([r, r[:1]]).T, color='0.8', lw=0.6)
+        edge = pose[:, :2] + sign * w * normal
+        ax.plot(edge[:, 0], edge[:, 1], color='0.8', lw=0.6)
     ax.set_aspect('equal', adjustable='datalim')
     ax.set_xlabel('x [m]')
     ax.set_ylabel('y [m]')

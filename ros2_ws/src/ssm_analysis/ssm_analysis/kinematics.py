@@ -3,13 +3,14 @@
 Rigid body in the plane: front axle ``F = CG + l_f h``, rear axle ``R = CG - l_r h`` with
 ``h = (cos theta, sin theta)``; body-frame velocities ``v_F = (u, v + omega l_f)``,
 ``v_R = (u, v - omega l_r)`` for CG body velocity ``(u, v)`` [m/s] and yaw rate omega [rad/s].
+Segments and mid-curve masks read the course's ``segment_table()`` (the oval's four segments
+or a course file's), so they hold for any course.
 """
 from __future__ import annotations
 
 import numpy as np
 
 from ssm_bag.arrays import Odometry
-from ssm_vehicle_sim.core.course import Course
 
 
 def axle_positions(od: Odometry, l_f: float, l_r: float) -> tuple[np.ndarray, np.ndarray]:
@@ -52,19 +53,30 @@ def marker_speed(t_ns: np.ndarray, p: np.ndarray, half_window: int = 2,
     return out
 
 
-def segments(course: Course, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Per progress value [m]: is-curve (bool) and segment index (0 or 1 of its kind)."""
-    s1, s2, s3, lap = course.segment_bounds()
-    s = np.mod(s, lap)
-    curve = ((s >= s1) & (s < s2)) | (s >= s3)
-    index = np.where(s < s2, 0, 1)
+def _segment_index(course, s: np.ndarray) -> tuple[np.ndarray, tuple]:
+    """Per progress value [m]: the row of ``course.segment_table()`` it lies in."""
+    table = course.segment_table()
+    s = np.mod(s, course.lap_length) if course.closed else np.asarray(s)
+    starts = np.array([g.start for g in table])
+    return np.clip(np.searchsorted(starts, s, side='right') - 1, 0, len(table) - 1), table
+
+
+def segments(course, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per progress value [m]: is-curve (bool) and segment index (among segments of its kind:
+    on the oval 0 or 1)."""
+    row, table = _segment_index(course, s)
+    curve = np.array([g.kind == 'curve' for g in table])[row]
+    index = np.array([g.index for g in table])[row]
     return curve, index
 
 
-def mid_curve(course: Course, s: np.ndarray, frac: float = 1.0 / 3.0) -> np.ndarray:
-    """True where progress [m] lies in the middle ``frac`` of either curve (by arc length)."""
-    s1, s2, s3, lap = course.segment_bounds()
-    arc = s2 - s1
-    s = np.mod(s, lap)
-    a, b = 0.5 * (1.0 - frac) * arc, 0.5 * (1.0 + frac) * arc
-    return ((s >= s1 + a) & (s <= s1 + b)) | ((s >= s3 + a) & (s <= s3 + b))
+def mid_curve(course, s: np.ndarray, frac: float = 1.0 / 3.0) -> np.ndarray:
+    """True where progress [m] lies in the middle ``frac`` of any curve (by arc length)."""
+    s = np.mod(s, course.lap_length) if course.closed else np.asarray(s)
+    out = np.zeros(np.shape(s), dtype=bool)
+    for g in course.segment_table():
+        if g.kind == 'curve':
+            arc = g.end - g.start
+            a, b = g.start + 0.5 * (1.0 - frac) * arc, g.start + 0.5 * (1.0 + frac) * arc
+            out |= (s >= a) & (s <= b)
+    return out

@@ -10,6 +10,11 @@
 * Counts: messages received per topic versus expected from the sim duration (newest
   /clock): 1 kHz topics N = t_end / 1 ms + 1, mocap floor(t_end * 240 / 1 s) + 1, controller
   log every 10 ms; missing messages from the gap check of the stamps.
+* Course: which one (``course.file`` or the oval), closed or open, its length; on an open
+  course (a path to a bay) no laps, but how far the front axle got (``progress_reached_m``)
+  and where it came to rest (``final_progress_m``, ``final_offset_m``).
+Segments are the course's own (``segment_table``: the oval's straights and curves, a course
+file's lines and arcs), so "straight" and "curve" hold for any course.
 All lengths [m], angles [rad], times [s] unless the key ends in ``_ns``.
 """
 from __future__ import annotations
@@ -24,11 +29,12 @@ from ssm_analysis.run import Run
 from ssm_bag.gaps import check_stamps
 from ssm_common.topics import NS_PER_MS, TOPICS, expected_count, spec_for
 from ssm_vehicle_sim.core.course import Course, LapCounter
+from ssm_vehicle_sim.core.path_course import PathCourse
 
 STEP_S = 1e-3
 
 
-def lap_crossings(t_ns: np.ndarray, s: np.ndarray, course: Course) -> tuple[list[float], np.ndarray]:
+def lap_crossings(t_ns: np.ndarray, s: np.ndarray, course: Course | PathCourse) -> tuple[list[float], np.ndarray]:
     """Times [s] at which laps 1, 2, ... are completed, and the unwrapped distance [m]."""
     counter = LapCounter(course)
     lap = course.lap_length
@@ -67,12 +73,17 @@ def _signed_peak(x: np.ndarray) -> float | None:
     return float(x[np.argmax(np.abs(x))]) if len(x) else None
 
 
-def tracking(course: Course, front: np.ndarray, rear: np.ndarray) -> dict[str, Any]:
-    """Front distance to the centreline by segment kind, rear offset in mid-curve [m]."""
+def tracking(course: Course | PathCourse, front: np.ndarray, rear: np.ndarray) -> dict[str, Any]:
+    """Front distance to the centreline (its nearest point) by segment kind, rear offset in
+    mid-curve [m]; on an open course only where the nearest point lies between the ends."""
     d_front = course.signed_distance(front[:, 0], front[:, 1])
     d_rear = course.signed_distance(rear[:, 0], rear[:, 1])
-    curve, _ = segments(course, course.progress(front[:, 0], front[:, 1]))
-    mid = mid_curve(course, course.progress(rear[:, 0], rear[:, 1]))
+    s_front, s_rear = course.progress(front[:, 0], front[:, 1]), course.progress(rear[:, 0], rear[:, 1])
+    curve, _ = segments(course, s_front)
+    mid = mid_curve(course, s_rear)
+    if not course.closed:  # beyond an open end there is no tape to follow: not counted
+        d_front = np.where((s_front > 0.0) & (s_front < course.lap_length), d_front, np.nan)
+        d_rear = np.where((s_rear > 0.0) & (s_rear < course.lap_length), d_rear, np.nan)
     return {'front_rms_straight': _rms(d_front[~curve]), 'front_max_straight': _absmax(d_front[~curve]),
             'front_rms_curve': _rms(d_front[curve]), 'front_max_curve': _absmax(d_front[curve]),
             'front_rms': _rms(d_front), 'front_max': _absmax(d_front),
@@ -132,6 +143,8 @@ def compute(run: Run) -> dict[str, Any]:
                               'l_f': run.l_f, 'l_r': run.l_r,
                               'lap_length_m': run.course.lap_length, 'counts': counts(run)}
     c = result['counts']
+    result['course'] = {'file': getattr(run.course, 'name', '') or None,
+                        'closed': bool(run.course.closed), 'length_m': run.course.lap_length}
     result['frames'] = {k: c[t] for k, t in (('camera', '/ssm/camera/image_raw'),
                                               ('mocap', '/ssm/mocap/markers')) if t in c}
     if run.odom is None or len(run.odom.t_ns) == 0:
@@ -167,6 +180,10 @@ def compute(run: Run) -> dict[str, Any]:
     overall['rear_speed_mean'] = _mean(v_rear)
     overall['drift_count'] = len(drifts)
     overall['drift_duration_s'] = sum(d['duration_s'] for d in drifts)
+    if not run.course.closed:
+        overall['progress_reached_m'] = float(np.max(s_front))
+        overall['final_progress_m'] = float(s_front[-1])
+        overall['final_offset_m'] = float(run.course.signed_distance(front[-1, 0], front[-1, 1]))
     result.update(laps=laps, overall=overall, drift_episodes=drifts)
     if run.markers is not None:
         result['mocap'] = _mocap(run)

@@ -3,9 +3,11 @@
     source scripts/lib/bootstrap.sh && python -m ssm_bench.render [--frames 3000]
 
 Renders frames along a lap (default optics), best of 5 repeats, for the plain renderer, with
-tape gaps, and with all sensor effects on; wall-clock and process CPU time (the CPU figure
-is the cost of the code itself on a machine shared with other jobs). A measurement to
-read, not a test.
+tape gaps, with all sensor effects on, and on course files (``s_bend`` of lines and arcs,
+``ellipse`` of 400 polyline points: their distance field is built once, its build time and
+size are printed); wall-clock and process CPU time (the CPU figure is the cost of the code
+itself on a machine shared with other jobs). A measurement to read, not a test; the target
+of issue 15 is a course file frame within 2x the oval's.
 """
 from __future__ import annotations
 
@@ -16,6 +18,7 @@ import time
 from ssm_camera.core.camera import CameraModel
 from ssm_camera.core.params import CameraParams
 from ssm_camera.core.render import Renderer
+from ssm_vehicle_sim.core import course_file
 from ssm_vehicle_sim.core.course import Course
 
 
@@ -50,6 +53,13 @@ def main(argv: list[str] | None = None) -> None:
         'render with noise+blur+gain': Renderer(course, CameraModel(CameraParams(
             noise_sigma=2.0, blur_sigma=0.7, gain=1.1))),
     }
+    for name in ('s_bend', 'ellipse'):
+        t0 = time.perf_counter()
+        renderer = Renderer(course_file.load(name), CameraModel(CameraParams()))
+        f = renderer.field
+        print(f'course file {name}: distance field {f.dist.shape[1]} x {f.dist.shape[0]} cells, '
+              f'{f.nbytes / 2**20:.1f} MiB, loaded and built in {time.perf_counter() - t0:.2f} s')
+        cases[f'render course file {name}'] = renderer
     for name, renderer in cases.items():
         wall, cpu = time_render(renderer, args.frames)
         print(f'{name:30s} wall {wall:7.1f} us/frame   cpu {cpu:7.1f} us/frame')

@@ -22,7 +22,7 @@ from datetime import datetime
 from pathlib import Path
 from typing import Any
 
-from ssm_bringup import domains
+from ssm_bringup import course_checks, domains
 from ssm_bringup import scenario as scn
 from ssm_bringup.processes import Graph, NodeProcess, node_argv, plant_stats
 from ssm_bringup import graph as graph_desc
@@ -113,8 +113,12 @@ def build_plan(args: argparse.Namespace) -> dict[str, Any]:
                 overrides[node].setdefault(name, value)
         plant.update(graph_desc.plant_wiring(nodes))
         resolved = scn.check(scenario, nodes, overrides, scn.node_defaults(nodes))
-    except (scn.ScenarioError, graph_desc.GraphError) as exc:
+        course_checks.check_steering(resolved)
+    except (scn.ScenarioError, graph_desc.GraphError, course_checks.CourseCheckError) as exc:
         raise LaunchError(str(exc)) from exc
+    warning = course_checks.volume_warning(resolved)
+    if warning:
+        print(warning, file=sys.stderr)
     if 'recorder' in resolved:  # the facts the analysis needs travel in the bag
         custom = recorded_facts(resolved)
         overrides['recorder']['custom_data'] = custom
@@ -177,13 +181,13 @@ def write_overrides(out: Path, plan: dict[str, Any]) -> Path:
 
 def recorded_facts(resolved: dict[str, Any]) -> str:
     """The recorder's ``custom_data``: the user's pairs, then the shared facts the analysis
-    needs (course, axle positions as ``l_f``/``l_r``), so it draws the run's own course."""
+    needs (course: the oval's ``course.*`` or a ``course.file``; axle positions as
+    ``l_f``/``l_r``), so it draws the run's own course."""
     from ssm_common.params import flatten
     pairs = dict(resolved['recorder'].custom_dict())
     plant = flatten(resolved[graph_desc.PLANT])
-    for name in ('course.straight_length', 'course.radius', 'course.start_x', 'course.start_y',
-                 'course.tape_width'):
-        pairs.setdefault(name, repr(plant[name]))
+    for name, value in course_checks.course_facts(resolved[graph_desc.PLANT].course).items():
+        pairs.setdefault(name, value)
     pairs.setdefault('l_f', repr(plant['vehicle.l_f']))
     pairs.setdefault('l_r', repr(plant['vehicle.l_r']))
     return ','.join(f'{k}={v}' for k, v in pairs.items())

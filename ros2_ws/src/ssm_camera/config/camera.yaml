@@ -18,6 +18,7 @@ camera:
     vehicle:
       l_f: 0.075            # CG to the front axle, the pan axis [m] (shared)
     course:                 # the plant's course group, shared: scenarios set it once under /** for every node
+      file: ''              # course file (bundled name or path); empty: the oval below
       straight_length: 0.7  # [m]
       radius: 0.5           # [m]
       start_x: -0.5         # [m]

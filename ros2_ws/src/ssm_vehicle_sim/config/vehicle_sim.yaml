@@ -84,6 +84,7 @@ vehicle_sim:
       steer_angle: 0.0   # rear steering angle, also its target until the first command [rad]
       drive: 1.0   # drive command until the first command
     course:
+      file: ''   # course file: a bundled name (oval, s_bend, tight_curve, bay, ellipse) or a path; empty: the oval below
       straight_length: 0.7   # length of each straight [m]
       radius: 0.5   # radius of the semicircles' centreline [m]
       start_x: -0.5   # x of the start point A (left end of the bottom straight) [m]

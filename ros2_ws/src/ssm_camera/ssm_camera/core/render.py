@@ -16,6 +16,11 @@ with t the tape width. The overlap has the closed form ``clip(t/2 + w/2 - |d|, 0
 lies in a tape gap (``Course.gaps``, by progress) show no tape; the progress test runs only
 when a gap is within the camera's reach on the floor.
 
+A course from a file (``PathCourse``) has no such closed form: its |d| per pixel is sampled
+from a ``DistanceField`` computed once per course (``cv2.remap``, bilinear, of the grid
+coordinates that one ``cv2.transform`` gives), and its gap test reads the field's nearest
+progress; the rest (footprint overlap, grey levels, sensor effects) is the same.
+
 A frame is a pure function of (course, model, pose): same inputs give the same bytes.
 Optional sensor effects (``SensorEffects``) are seeded. A Renderer reuses scratch buffers,
 so one instance must not render from two threads at once.
@@ -28,8 +33,10 @@ import cv2
 import numpy as np
 
 from ssm_vehicle_sim.core.course import Course
+from ssm_vehicle_sim.core.path_course import PathCourse
 
 from ssm_camera.core.camera import CameraModel
+from ssm_camera.core.distance_field import DistanceField
 from ssm_camera.core.errors import InvalidPoseError
 from ssm_camera.core.sensor import SensorEffects
 
@@ -55,7 +62,7 @@ class Renderer:
         model: the camera; its ``params`` also give the grey levels and sensor effects.
     """
 
-    def __init__(self, course: Course, model: CameraModel) -> None:
+    def __init__(self, course: Course | PathCourse, model: CameraModel) -> None:
         use_one_opencv_thread()
         self.course = course
         self.model = model
@@ -77,12 +84,18 @@ class Renderer:
         self._cap = (2.0 * np.minimum(half_w, half_t)).astype(np.float32)  # largest overlap [m]
         slope = np.where(valid, (self.tape - self.background) / (2.0 * half_w), 0.0)
         self._slope = slope.astype(np.float32)                       # DN per metre of overlap
-        # course frame shifted to the middle of the centre segment
-        self._mid_x = 0.5 * (course.left_centre_x + course.right_centre_x)
-        self._mid_y = course.centre_y
-        self._half_len = np.float32(0.5 * course.straight_length)
-        # the float32 radius, as a Python float for cv2.absdiff (its cv::Scalar is cast back)
-        self._radius = float(np.float32(course.radius))
+        self.field: DistanceField | None = None
+        if isinstance(course, Course):
+            # course frame shifted to the middle of the centre segment
+            self._mid_x = 0.5 * (course.left_centre_x + course.right_centre_x)
+            self._mid_y = course.centre_y
+            self._half_len = np.float32(0.5 * course.straight_length)
+            # the float32 radius, as a Python float for cv2.absdiff (its cv::Scalar is cast back)
+            self._radius = float(np.float32(course.radius))
+        else:  # a file course: the distance field, wide enough for the widest footprint
+            self._mid_x = self._mid_y = 0.0
+            band = float(np.max(self._reach[valid])) if valid.any() else half_t
+            self.field = DistanceField(course, band + 0.002)
         # tape gaps: centreline samples of every gap (5 mm apart) and the camera's reach on the
         # floor, to skip the progress test when no gap is in view
         reach = float(np.max(np.hypot(rays.x, rays.y)[rays.valid])) if valid.any() else 0.0
@@ -91,6 +104,10 @@ class Renderer:
         # centreline [m] (the floor reach plus the widest t/2 + w/2, and a margin)
         self._tape_reach = reach + (float(np.max(self._reach[valid])) if valid.any() else 0.0) + 0.05
         self._gap_points = _gap_samples(course, 0.005)
+        if self.field is not None:  # camera farther than this from the field's box: nothing in view
+            f = self.field
+            self._box = (f.x0 - reach, f.y0 - reach, f.x0 + f.spacing * f.dist.shape[1] + reach,
+                         f.y0 + f.spacing * f.dist.shape[0] + reach)
         self._overlap = np.empty(n, np.float32)
         self._tmp = np.empty(n, np.float32)
         # course-frame floor points (cv2.transform output, interleaved x, y) and views of them;
@@ -134,6 +151,8 @@ class Renderer:
         lf = self.model.arm_offset
         psi = theta + arm_angle
         c, s = math.cos(psi), math.sin(psi)
+        if self.field is not None:
+            return self._overlap_field(x + lf * math.cos(theta), y + lf * math.sin(theta), c, s)
         tx = x + lf * math.cos(theta) - self._mid_x
         ty = y + lf * math.sin(theta) - self._mid_y
         ov = self._overlap
@@ -159,6 +178,39 @@ class Renderer:
                 self._apply_gaps(ov, px, py)
         return ov
 
+    def _overlap_field(self, cx: float, cy: float, c: float, s: float) -> np.ndarray:
+        """:meth:`overlap` of a file course: camera (pan axis) at (cx, cy) [m], arm heading
+        (cos, sin) = (c, s); |d| from the distance field."""
+        ov = self._overlap
+        x_lo, y_lo, x_hi, y_hi = self._box
+        if not (x_lo <= cx <= x_hi and y_lo <= cy <= y_hi):
+            ov.fill(0.0)  # nothing in view; also keeps float32 finite for absurd poses
+            return ov
+        f = self.field
+        k = 1.0 / f.spacing
+        # body floor point -> grid (column, row) coordinates of the field in one affine map
+        m = np.array([[c * k, -s * k, (cx - f.x0) * k], [s * k, c * k, (cy - f.y0) * k]])
+        cv2.transform(self._body, m, self._pts)
+        # image-shaped maps: remap works row block by row block, 4x faster than on N x 1
+        cv2.remap(f.dist, self._pts.reshape(*self.shape, 2), None, cv2.INTER_LINEAR,
+                  dst=self._dist.reshape(self.shape), borderMode=cv2.BORDER_CONSTANT,
+                  borderValue=f.far)
+        dist = self._dist
+        ov = np.subtract(self._reach, dist, out=self._overlap)
+        np.minimum(ov, self._cap, out=ov)
+        np.maximum(ov, 0.0, out=ov)
+        if self._gap_points is not None:
+            gx = self._gap_points[:, 0] - cx
+            gy = self._gap_points[:, 1] - cy
+            if np.min(gx * gx + gy * gy) <= self._gap_reach ** 2:
+                idx = np.flatnonzero(ov > 0.0)
+                rows, cols = f.progress.shape
+                col = np.clip(np.rint(self._px[idx]), 0, cols - 1).astype(np.intp)
+                row = np.clip(np.rint(self._py[idx]), 0, rows - 1).astype(np.intp)
+                hidden = np.asarray(self.course.in_gap(f.progress[row, col]), dtype=bool)
+                ov[idx[hidden]] = 0.0
+        return ov
+
     def _apply_gaps(self, ov: np.ndarray, px: np.ndarray, py: np.ndarray) -> None:
         idx = np.flatnonzero(ov > 0.0)
         if idx.size == 0:
@@ -169,7 +221,7 @@ class Renderer:
         ov[idx[hidden]] = 0.0
 
 
-def _gap_samples(course: Course, spacing: float) -> np.ndarray | None:
+def _gap_samples(course: Course | PathCourse, spacing: float) -> np.ndarray | None:
     """Centreline points (x, y) [m] at most ``spacing`` [m] apart along every tape gap."""
     pts = []
     for a, b in course.gaps:

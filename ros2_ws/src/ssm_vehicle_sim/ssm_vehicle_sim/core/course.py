@@ -24,6 +24,17 @@ SegmentKind = Literal['straight', 'curve']
 
 
 @dataclass(frozen=True)
+class Segment:
+    """One segment of a course: its kind, index among segments of that kind, and its
+    progress interval ``[start, end)`` [m]."""
+
+    kind: SegmentKind
+    index: int
+    start: float
+    end: float
+
+
+@dataclass(frozen=True)
 class Course:
     """Geometry of the oval.
 
@@ -76,6 +87,31 @@ class Course:
         """Progress [m] where the right curve, top straight, left curve and lap end begin."""
         ls, arc = self.straight_length, math.pi * self.radius
         return ls, ls + arc, 2 * ls + arc, 2 * ls + 2 * arc
+
+    @property
+    def closed(self) -> bool:
+        """The oval is a loop (course files may also describe open paths)."""
+        return True
+
+    @property
+    def start_pose(self) -> tuple[float, float, float]:
+        """Where the course begins: A and the driving direction there (x, y [m], heading [rad])."""
+        return self.start_x, self.start_y, 0.0
+
+    def segment_table(self) -> tuple[Segment, ...]:
+        """Bottom straight, right curve, top straight, left curve, in driving order."""
+        s1, s2, s3, lap = self.segment_bounds()
+        return (Segment('straight', 0, 0.0, s1), Segment('curve', 0, s1, s2),
+                Segment('straight', 1, s2, s3), Segment('curve', 1, s3, lap))
+
+    def max_curvature(self) -> tuple[float, str]:
+        """Largest |curvature| [1/m] of the centreline and where (the semicircles)."""
+        return 1.0 / self.radius, 'the semicircles'
+
+    def bounds(self) -> tuple[float, float, float, float]:
+        """Bounding box of the centreline: x_min, y_min, x_max, y_max [m]."""
+        return (self.left_centre_x - self.radius, self.start_y,
+                self.right_centre_x + self.radius, self.start_y + 2.0 * self.radius)
 
     # --- queries ----------------------------------------------------------------------
     def signed_distance(self, x, y):
@@ -203,11 +239,14 @@ class LapCounter:
     """Counts completed laps from a sequence of progress samples.
 
     A lap is completed each time progress wraps from the last quarter of the lap to the
-    first quarter while moving forward; jumps backwards across the start do not count.
+    first quarter while moving forward; jumps backwards across the start do not count. On an
+    open course (``course.closed`` False) progress does not wrap and no lap is ever completed;
+    ``distance`` is then the progress gained since the first sample.
     """
 
-    def __init__(self, course: Course) -> None:
+    def __init__(self, course) -> None:
         self._lap = course.lap_length
+        self._closed = bool(course.closed)
         self._last: float | None = None
         self.laps = 0
         self.distance = 0.0  # [m] travelled along the centreline, unwrapped
@@ -216,6 +255,10 @@ class LapCounter:
         """Feed progress ``s`` [m]; return the number of completed laps so far."""
         if self._last is not None:
             ds = s - self._last
+            if not self._closed:
+                self.distance += ds
+                self._last = s
+                return self.laps
             if ds < -self._lap / 2:
                 ds += self._lap
             elif ds > self._lap / 2:

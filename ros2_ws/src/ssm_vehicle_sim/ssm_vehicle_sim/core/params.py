@@ -10,6 +10,7 @@ Angles are in radians except the tyre polynomial's own domain (degrees, eqs. 8/9
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -18,8 +19,10 @@ from typing import Any, Iterable, Mapping
 from ssm_common import facts
 from ssm_common.params import ParameterError, flatten, from_flat, param
 
+from ssm_vehicle_sim.core import course_file
 from ssm_vehicle_sim.core.course import Course
 from ssm_vehicle_sim.core.errors import CourseError
+from ssm_vehicle_sim.core.path_course import PathCourse
 
 STEP_NS = 1_000_000
 """Length of one plant step (one camera frame, one command) [ns]."""
@@ -229,8 +232,11 @@ class InitialParams:
 
 @dataclass(frozen=True)
 class CourseParams:
-    """The taped oval (see ``core.course``)."""
+    """The taped course: the paper's oval (``core.course``) or a course file (``core.course_file``)."""
 
+    file: str = param('', 'course file: a bundled name (oval, s_bend, tight_curve, bay, ellipse) or a path to '
+                      'a YAML of segments or of a polyline CSV (see docs/COURSES.md); empty: the '
+                      'oval of the course.* parameters below', shared=True)
     straight_length: float = param(0.7, 'length of each straight', unit='m', low=0.0, shared=True)
     radius: float = param(0.5, 'radius of the semicircles\' centreline', unit='m', low=0.01, shared=True)
     start_x: float = param(-0.5, 'x of the start point A (left end of the bottom straight)', unit='m', shared=True)
@@ -238,14 +244,16 @@ class CourseParams:
     tape_width: float = param(0.02, 'width of the white tape', unit='m', low=1e-4, shared=True)
     tape_gaps: tuple[float, ...] = param((), 'covered stretches of tape as progress pairs '
                                          '[s0_start, s0_end, s1_start, s1_end, ...]; the camera '
-                                         'accepts changes while it runs (cover / uncover the tape)',
+                                         'accepts changes while it runs (cover / uncover the tape); '
+                                         'with course.file they add to the file\'s gaps',
                                          unit='m', dynamic=True, shared=True)
 
     def __post_init__(self) -> None:
         self.check()
 
     def check(self) -> None:
-        """Gaps in pairs, ordered, non-overlapping, inside one lap (raises ParameterError)."""
+        """Gaps in pairs, ordered, non-overlapping, inside one lap; with a file, none of the
+        oval's parameters set (the file gives the geometry). Raises ParameterError."""
         gaps = self.tape_gaps
         if len(gaps) % 2:
             raise ParameterError(f'course.tape_gaps: needs an even number of values (start, end pairs), '
@@ -255,20 +263,37 @@ class CourseParams:
             if a1 < b0:
                 raise ParameterError(f'course.tape_gaps: gap ({a1}, ...) starts before the previous gap '
                                      f'(..., {b0}) ends; list gaps in increasing, non-overlapping order')
+        if self.file:
+            for name in _OVAL_FIELDS:
+                if getattr(self, name) != _OVAL_DEFAULTS[name]:
+                    raise ParameterError(f'course.{name}: has no effect with course.file '
+                                         f'({self.file}), which gives the whole geometry; set one '
+                                         f'of the two')
         try:
             self.build()
         except CourseError as exc:
-            raise ParameterError(f'course: {exc}') from None
+            text = str(exc)
+            raise ParameterError(text if text.startswith('course.') else f'course.file: {text}'
+                                 if self.file else f'course: {text}') from None
 
     def gap_pairs(self) -> tuple[tuple[float, float], ...]:
         """``tape_gaps`` as ``((start, end), ...)`` [m]."""
         g = self.tape_gaps
         return tuple((g[i], g[i + 1]) for i in range(0, len(g) - 1, 2))
 
-    def build(self) -> Course:
-        """The :class:`Course` these parameters describe (raises CourseError)."""
-        return Course(self.straight_length, self.radius, self.start_x, self.start_y,
-                      self.tape_width, self.gap_pairs())
+    def build(self) -> Course | PathCourse:
+        """The course these parameters describe (raises CourseError)."""
+        if not self.file:
+            return Course(self.straight_length, self.radius, self.start_x, self.start_y,
+                          self.tape_width, self.gap_pairs())
+        course = course_file.load(self.file)
+        if not self.tape_gaps:
+            return course
+        return dataclasses.replace(course, gaps=tuple(sorted(course.gaps + self.gap_pairs())))
+
+
+_OVAL_FIELDS = ('straight_length', 'radius', 'start_x', 'start_y', 'tape_width')
+_OVAL_DEFAULTS = {f.name: f.default for f in dataclasses.fields(CourseParams)}
 
 
 @dataclass(frozen=True)
@@ -302,6 +327,10 @@ class VehicleSimParams:
             if len(coeffs) != 5:
                 raise ParameterError(f'tyre.{name}: expected 5 coefficients (beta^4 .. beta^0), '
                                      f'got {len(coeffs)}')
+        if self.sim.laps and not self.course.build().closed:
+            raise ParameterError(f'sim.laps: {self.sim.laps} laps requested on an open course '
+                                 f'({self.course.file} has two ends); end the run with sim.duration '
+                                 f'(--duration) instead')
 
     # --- derived quantities -----------------------------------------------------------
     def top_speed(self, duty: float | None = None) -> float:
