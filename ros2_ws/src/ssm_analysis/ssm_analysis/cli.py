@@ -26,7 +26,8 @@ def summary_lines(m: dict) -> list[str]:
     course = m.get('course') or {}
     if o and course.get('closed') is False:
         lines.append(f'  open course {course.get("file")}: front axle reached '
-                     f'{o["progress_reached_m"]:.3f} of {course["length_m"]:.3f} m, front RMS '
+                     f'{o["progress_reached_m"]:.3f} of {course["length_m"]:.3f} m and stopped '
+                     f'{_mm(o["final_beyond_end_m"])} mm past the end line; front RMS '
                      f'straight/curve {_mm(o["front_rms_straight"])}/{_mm(o["front_rms_curve"])} mm')
     elif o:
         lines.append(f'  laps completed {o["laps_completed"]}, mean lap time '

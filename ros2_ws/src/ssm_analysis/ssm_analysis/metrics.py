@@ -12,7 +12,8 @@
   log every 10 ms; missing messages from the gap check of the stamps.
 * Course: which one (``course.file`` or the oval), closed or open, its length; on an open
   course (a path to a bay) no laps, but how far the front axle got (``progress_reached_m``)
-  and where it came to rest (``final_progress_m``, ``final_offset_m``).
+  and where it came to rest (``final_progress_m``, ``final_offset_m`` to the nearest
+  centreline point, ``final_beyond_end_m`` past the end line along the last heading).
 Segments are the course's own (``segment_table``: the oval's straights and curves, a course
 file's lines and arcs), so "straight" and "curve" hold for any course.
 All lengths [m], angles [rad], times [s] unless the key ends in ``_ns``.
@@ -184,6 +185,9 @@ def compute(run: Run) -> dict[str, Any]:
         overall['progress_reached_m'] = float(np.max(s_front))
         overall['final_progress_m'] = float(s_front[-1])
         overall['final_offset_m'] = float(run.course.signed_distance(front[-1, 0], front[-1, 1]))
+        ex, ey, eh = run.course.pose_at(run.course.lap_length)
+        overall['final_beyond_end_m'] = float((front[-1, 0] - ex) * math.cos(eh)
+                                              + (front[-1, 1] - ey) * math.sin(eh))
     result.update(laps=laps, overall=overall, drift_episodes=drifts)
     if run.markers is not None:
         result['mocap'] = _mocap(run)

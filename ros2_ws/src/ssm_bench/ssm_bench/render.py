@@ -1,6 +1,6 @@
 """Benchmark of the renderer: microseconds per frame on this machine.
 
-    source scripts/lib/bootstrap.sh && python -m ssm_bench.render [--frames 3000]
+    source scripts/lib/bootstrap.sh && python -m ssm_bench.render [--frames 3000] [--only CASE]
 
 Renders frames along a lap (default optics), best of 5 repeats, for the plain renderer, with
 tape gaps, with all sensor effects on, and on course files (``s_bend`` of lines and arcs,
@@ -44,16 +44,20 @@ def main(argv: list[str] | None = None) -> None:
     """Print us/frame for the renderer variants."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--frames', type=int, default=3000)
+    ap.add_argument('--only', choices=('oval', 'gaps', 'effects', 's_bend', 'ellipse'),
+                    help='one case alone (the oval, its gaps or sensor effects, or a course file)')
     args = ap.parse_args(argv)
     course = Course()
-    cases = {
-        'render (default)': Renderer(course, CameraModel(CameraParams())),
-        'render with 2 tape gaps': Renderer(Course(gaps=((0.3, 0.5), (2.0, 2.1))),
-                                            CameraModel(CameraParams())),
-        'render with noise+blur+gain': Renderer(course, CameraModel(CameraParams(
-            noise_sigma=2.0, blur_sigma=0.7, gain=1.1))),
-    }
-    for name in ('s_bend', 'ellipse'):
+    cases = {}
+    if args.only in (None, 'oval'):
+        cases['render (default)'] = Renderer(course, CameraModel(CameraParams()))
+    if args.only in (None, 'gaps'):
+        cases['render with 2 tape gaps'] = Renderer(Course(gaps=((0.3, 0.5), (2.0, 2.1))),
+                                                    CameraModel(CameraParams()))
+    if args.only in (None, 'effects'):
+        cases['render with noise+blur+gain'] = Renderer(course, CameraModel(CameraParams(
+            noise_sigma=2.0, blur_sigma=0.7, gain=1.1)))
+    for name in [n for n in ('s_bend', 'ellipse') if args.only in (None, n)]:
         t0 = time.perf_counter()
         renderer = Renderer(course_file.load(name), CameraModel(CameraParams()))
         f = renderer.field

@@ -46,7 +46,7 @@ JOIN_HEADING_TOLERANCE = math.radians(0.1)
 """Largest heading difference [rad] between a closed course's end and its start."""
 REPEAT_TOLERANCE = 1e-6
 """Polyline rows closer than this [m] repeat a point."""
-CROSSING_SAMPLE = 0.005
+CROSSING_SAMPLE = 0.01
 """Arc sampling [m] for the self-crossing check of segment files."""
 CROSSING_CLEARANCE = 1e-3
 """Parts of the centreline closer than this [m] touch (a crossing is closer still)."""
