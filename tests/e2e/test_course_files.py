@@ -27,8 +27,7 @@ def _messages(out) -> dict[str, list]:
 
 def test_the_oval_as_a_file_gives_the_built_in_ovals_bag(tmp_path):
     runs = {}
-    for name, extra in (('built_in', []), ('file', ['--param', 'vehicle_sim.course.file=oval',
-                                                    '--param', 'camera.course.file=oval'])):
+    for name, extra in (('built_in', []), ('file', ['--param', 'course.file=oval'])):
         out = tmp_path / name
         res = run_launcher(['--duration', '1.0', '--seed', '3', '--no-analysis', '--out', str(out)]
                            + extra, timeout=240)

@@ -22,7 +22,8 @@ def _refusal(argv) -> str:
 
 
 def _both(name: str, value) -> list[str]:
-    return ['--param', f'vehicle_sim.{name}={value}', '--param', f'camera.{name}={value}']
+    """A shared fact, given once for every node (no node prefix)."""
+    return ['--param', f'{name}={value}']
 
 
 def _hairpins(tmp_path, radius: float) -> str:
@@ -48,11 +49,8 @@ def test_a_longer_arm_needs_more_arm_angle_and_can_be_refused_for_it(tmp_path):
     # arm limit 0.8 rad (controller.arm_limit): asin(L / 2R) <= 0.8 needs L <= 2 R sin(0.8)
     course = _hairpins(tmp_path, 0.5)
     ok = 2 * 0.5 * math.sin(0.8) - 0.01
-    _plan(_both('course.file', course) + ['--param', f'camera.look_ahead={ok}',
-                                          '--param', f'controller.look_ahead={ok}', '--duration', '1'])
-    msg = _refusal(_both('course.file', course) + ['--param', 'camera.look_ahead=0.8',
-                                                   '--param', 'controller.look_ahead=0.8',
-                                                   '--duration', '1'])
+    _plan(_both('course.file', course) + ['--param', f'look_ahead={ok}', '--duration', '1'])
+    msg = _refusal(_both('course.file', course) + ['--param', 'look_ahead=0.8', '--duration', '1'])
     assert 'arm angle asin(L / 2R) = 0.927 rad' in msg, msg
 
 
@@ -79,10 +77,12 @@ def test_a_course_outside_the_capture_volume_is_warned_about(tmp_path, capsys):
     assert 'x [-0.500, 2.500] m' in err and err.count('\n') == 1
 
 
-def test_the_bag_names_any_course_but_the_papers_oval():
-    assert course_checks.custom_data(CourseParams()) == {}
-    assert course_checks.custom_data(CourseParams(file='oval')) == {}  # same bag as the built-in
-    assert course_checks.custom_data(CourseParams(radius=0.6)) == {'course.radius': '0.6'}
-    assert course_checks.custom_data(CourseParams(file='s_bend')) == {'course.file': 's_bend'}
+def test_the_bag_names_the_course_and_the_oval_file_as_the_oval():
+    oval = course_checks.course_facts(CourseParams())
+    assert oval == {'course.straight_length': '0.7', 'course.radius': '0.5', 'course.start_x': '-0.5',
+                    'course.start_y': '-0.5', 'course.tape_width': '0.02'}
+    assert course_checks.course_facts(CourseParams(file='oval')) == oval  # same bag as the built-in
+    assert course_checks.course_facts(CourseParams(radius=0.6))['course.radius'] == '0.6'
+    assert course_checks.course_facts(CourseParams(file='s_bend')) == {'course.file': 's_bend'}
     plan = _plan(_both('course.file', 's_bend') + ['--duration', '1'])
-    assert plan['overrides']['recorder']['custom_data'] == 'course.file=s_bend'
+    assert plan['overrides']['recorder']['custom_data'].startswith('course.file=s_bend,l_f=')

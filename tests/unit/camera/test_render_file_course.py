@@ -74,7 +74,7 @@ def test_an_open_end_is_cut_square(tmp_path):
                             'closed: false\nsegments:\n  - line: 1.0\n')
     r = Renderer(course, MODEL)
     # pan axis 0.2 m before the end, looking along the tape: the end is in view
-    img = r.render(-0.2 - P.arm_offset, 0.0, 0.0, 0.0)
+    img = r.render(-0.2 - MODEL.arm_offset, 0.0, 0.0, 0.0)
     rays = MODEL.ground_rays
     fx = rays.x - 0.2  # floor points in the course frame (x forward = course x)
     fy = rays.y
@@ -88,8 +88,8 @@ def test_an_open_end_is_cut_square(tmp_path):
 
 def test_file_course_gaps_hide_the_tape(tmp_path):
     course = load(tmp_path, SPLIT_OVAL + 'gaps: [0.45, 0.55]\n')
-    plain = Renderer(load(tmp_path, SPLIT_OVAL), MODEL).render(-0.3 - P.arm_offset, -0.5, 0.0, 0.0)
-    gapped = Renderer(course, MODEL).render(-0.3 - P.arm_offset, -0.5, 0.0, 0.0)
+    plain = Renderer(load(tmp_path, SPLIT_OVAL), MODEL).render(-0.3 - MODEL.arm_offset, -0.5, 0.0, 0.0)
+    gapped = Renderer(course, MODEL).render(-0.3 - MODEL.arm_offset, -0.5, 0.0, 0.0)
     rays = MODEL.ground_rays
     s = -0.3 + 0.5 + rays.x  # progress of each floor point on the bottom straight (start at x = -0.5)
     in_gap = rays.valid & (s > 0.455) & (s < 0.545) & (np.abs(rays.y) < 0.005)
