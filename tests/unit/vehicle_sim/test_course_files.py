@@ -120,7 +120,7 @@ def test_bundled_courses_load_start_at_a_and_close():
     assert set(course_file.bundled()) >= {'oval', 's_bend', 'tight_curve', 'bay', 'ellipse'}
     for name in course_file.bundled():
         c = course_file.load(name)
-        x0, y0, h0 = c.start_pose
+        x0, y0, h0 = c.pose_at(0.0)
         assert (x0, y0) == pytest.approx((-0.5, -0.5), abs=1e-6), name
         assert h0 == pytest.approx(0.0, abs=0.01), name  # a polyline: its first chord
         if c.closed:

@@ -93,11 +93,6 @@ class Course:
         """The oval is a loop (course files may also describe open paths)."""
         return True
 
-    @property
-    def start_pose(self) -> tuple[float, float, float]:
-        """Where the course begins: A and the driving direction there (x, y [m], heading [rad])."""
-        return self.start_x, self.start_y, 0.0
-
     def segment_table(self) -> tuple[Segment, ...]:
         """Bottom straight, right curve, top straight, left curve, in driving order."""
         s1, s2, s3, lap = self.segment_bounds()

@@ -1,18 +1,10 @@
 """Course files: a taped layout as YAML segments from a start pose, or a sampled polyline.
 
-Segments (``course.file: my_floor.yaml``)::
-
-    start: {x: -0.5, y: -0.5, heading: 0.0}   # m, m, rad: where the first segment begins
-    tape_width: 0.02                          # m
-    closed: true                              # the last segment must end at the start pose
-    segments:
-      - line: 0.7                             # m, straight ahead
-      - arc: {radius: 0.5, angle: 180.0}      # m, deg; positive angle turns left (CCW)
-    gaps: []                                  # covered stretches [s0_start, s0_end, ...] [m]
-
-Polyline: ``polyline: FILE.csv`` instead of ``start`` and ``segments``; the CSV (relative to
-the YAML file) has one point ``x,y`` [m] per row, an optional ``x,y`` header and ``#``
-comments. A closed polyline may repeat its first point as its last.
+Segments (format in docs/COURSES.md): ``start: {x, y, heading}`` [m, m, rad], ``tape_width``
+[m], ``closed``, ``segments`` of ``line: L`` [m] and ``arc: {radius: R, angle: DEG}`` (positive
+turns left), ``gaps`` as progress pairs [m]. Polyline: ``polyline: FILE.csv`` instead of
+``start`` and ``segments``, one ``x,y`` [m] per row (optional header, ``#`` comments), relative
+to the YAML file; a closed polyline may repeat its first point as its last.
 
 Refused, with one line naming the file, its line and the segment or row: unknown keys, bad
 numbers, a closed course whose last segment does not end at the start pose (within
@@ -119,8 +111,7 @@ def _load_cached(path: str, _mtime_ns: int, _size: int) -> Course | PathCourse:
             raise CourseError(f'{p}:1: segments need start: {{x: X, y: Y, heading: RAD}}')
         pieces, oval = _segments(data, nodes['segments'], p, where)
         if oval is not None and closed:
-            course = Course(oval[0], oval[1], oval[2], oval[3], tape, gaps)
-            return course
+            return Course(oval[0], oval[1], oval[2], oval[3], tape, gaps)
     else:
         if 'start' in data:
             raise CourseError(f'{where("start")}: a polyline starts at its first row; remove start')

@@ -199,11 +199,7 @@ class PathCourse:
     def signed_distance(self, x, y):
         """Distance from (x, y) [m] to the centreline [m]; positive right of the driving
         direction (outside a counter-clockwise loop). Beyond an open end: to the end point."""
-        scalar = np.ndim(x) == 0 and np.ndim(y) == 0
-        shape = np.broadcast(np.asarray(x), np.asarray(y)).shape
-        bx, by = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
-        d = self.nearest(bx.ravel(), by.ravel())[0]
-        return float(d[0]) if scalar else d.reshape(shape)
+        return self._shaped(x, y, 0)
 
     def progress(self, x, y):
         """Progress [m] of the centreline point nearest to (x, y): in [0, lap_length) on a
@@ -217,13 +213,15 @@ class PathCourse:
                 and math.isfinite(x) and math.isfinite(y)):
             s = self._progress_scalar(x, y)
             return s % self.lap_length if self.closed else s
-        scalar = np.ndim(x) == 0 and np.ndim(y) == 0
-        shape = np.broadcast(np.asarray(x), np.asarray(y)).shape
+        return self._shaped(x, y, 1)
+
+    def _shaped(self, x, y, which: int):
+        """Item ``which`` of :meth:`nearest` (0 distance, 1 progress) in the shape of x, y."""
         bx, by = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
-        s = self.nearest(bx.ravel(), by.ravel())[1]
-        if self.closed:
-            s = np.mod(s, self.lap_length)
-        return float(s[0]) if scalar else s.reshape(shape)
+        v = self.nearest(bx.ravel(), by.ravel())[which]
+        if which == 1 and self.closed:
+            v = np.mod(v, self.lap_length)
+        return float(v[0]) if bx.ndim == 0 else v.reshape(bx.shape)
 
     def _progress_scalar(self, x: float, y: float) -> float:
         """Progress [m] of the nearest centreline point of one point, piece by piece."""
@@ -246,8 +244,11 @@ class PathCourse:
                 best, best_s = dist, s0[0] + t
         return best_s
 
+    def _wrap(self, s: float) -> float:
+        return float(s) % self.lap_length if self.closed else min(max(float(s), 0.0), self.lap_length)
+
     def _piece_at(self, s: float) -> tuple[int, float]:
-        s = float(s) % self.lap_length if self.closed else min(max(float(s), 0.0), self.lap_length)
+        s = self._wrap(s)
         i = int(np.searchsorted(self._s0, s, side='right')) - 1
         i = min(max(i, 0), len(self.pieces) - 1)
         return i, s - float(self._s0[i])
@@ -264,7 +265,7 @@ class PathCourse:
 
     def segment_at(self, s: float) -> tuple[SegmentKind, int]:
         """Kind and index (among segments of its kind) of the segment at progress ``s``."""
-        s = float(s) % self.lap_length if self.closed else min(max(float(s), 0.0), self.lap_length)
+        s = self._wrap(s)
         for seg in self._segments:
             if s < seg.end:
                 return seg.kind, seg.index
