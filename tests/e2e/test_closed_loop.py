@@ -12,12 +12,28 @@ import pytest
 
 from graph_runner import run_launcher
 from ssm_bag import joint_states, named_scalars, odometry, open_bag
-from ssm_vehicle_sim.core.course import Course, LapCounter
+from ssm_vehicle_sim.core.course import Course
 
 pytestmark = pytest.mark.e2e
 
 L_F, L_R = 0.075, 0.15
+L = L_F + L_R
 COURSE = Course()
+
+# The oval written out by hand (NOTES.md, Geometry), not taken from Course: the high-speed
+# checks below hold the plant to the paper's course even if Course itself were wrong.
+R, XL, XR, YC = 0.5, -0.5, 0.2, 0.0
+LAP = 2 * 0.7 + 2 * math.pi * R                  # 4.5416 m
+
+
+def oval_distance(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Signed distance [m] to the oval's centreline, > 0 outside (hand-written oracle)."""
+    return np.where(x < XL, np.hypot(x - XL, y - YC) - R,
+                    np.where(x > XR, np.hypot(x - XR, y - YC) - R, np.abs(y - YC) - R))
+
+
+def in_curve(x: np.ndarray) -> np.ndarray:
+    return (x < XL) | (x > XR)
 
 
 def axles(bag):
@@ -56,35 +72,94 @@ def test_low_speed_geometry_matches_the_ssm_oracles(tmp_path):
     assert np.all(np.abs(steer + 26.0) <= 3.0), (steer.min(), steer.max())
 
 
-def test_high_speed_three_laps_stay_on_the_tape_and_drift_at_curve_entries(tmp_path, capsys):
-    out = tmp_path / 'high'
+@pytest.fixture(scope='module')
+def high_speed(tmp_path_factory):
+    """One recorded high-speed run (3 laps, ~7.7 sim s), read by the tests below."""
+    out = tmp_path_factory.mktemp('closed_loop') / 'high'
     res = run_launcher(['--scenario', 'high_speed', '--out', str(out)], timeout=900)
     assert res.returncode == 0, res.stderr[-3000:]
     assert (out / 'metrics.json').is_file()
     bag = open_bag(out / 'bag')
-    t, front, _ = axles(bag)
-    laps = LapCounter(COURSE)
-    for x, y in front:
-        laps.update(COURSE.progress(x, y))
-    assert laps.laps == 3  # the scenario ends after 3 laps of the front axle
-    front_d = COURSE.signed_distance(front[:, 0], front[:, 1])
-    assert np.max(np.abs(front_d)) < 0.06
-    # where the friction model drifted: from the tyre state in the bag, independent of metrics
+    t, front, rear = axles(bag)
+    # laps without the plant's LapCounter (which ends the run): the front axle's angle seen
+    # from the oval's centre (-0.15, 0), unwrapped; one lap is one turn of 2 pi, and the
+    # times it passes the start angle again are the lap ends
+    ang = np.unwrap(np.arctan2(front[:, 1] - YC, front[:, 0] - (XL + XR) / 2))
+    turns = (ang - ang[0]) / (2 * math.pi)
     tyres = named_scalars(bag, '/ssm/vehicle/tyre_state')
-    case = tyres['friction_case']
+    return {'t': t, 'front': front, 'rear': rear, 'turns': turns, 'case': tyres['friction_case']}
+
+
+@pytest.mark.slow
+def test_high_speed_runs_three_laps_counted_independently(high_speed):
+    turns = high_speed['turns']
+    # the scenario ends once the front axle has completed 3 laps (sim.laps: 3); it stops in
+    # the step after the third pass, 1 ms at ~2 m/s is 2 mm, 4.4e-4 of a lap
+    assert 3.0 <= turns[-1] < 3.0 + 0.005, turns[-1]
+    assert np.all(np.diff(turns) > 0), 'the front axle went backwards'
+
+
+@pytest.mark.slow
+def test_high_speed_lap_times_lie_between_top_speed_and_the_drift_threshold(high_speed):
+    t, turns = high_speed['t'], high_speed['turns']
+    ends = [t[np.argmax(turns >= k)] for k in (1, 2, 3)]
+    lap_s = np.diff([t[0]] + ends) / 1e9
+    # lower bound: the paper's top speed 2.2 m/s (NOTES.md: experiment's maximum; the motor
+    # parameters are chosen for it) over a lap of 4.5416 m -> 2.064 s. The front axle runs
+    # the tape, within a few cm of it, so its path length per lap is the lap length +-1 %.
+    assert np.all(lap_s > 0.99 * LAP / 2.2), lap_s
+    # upper bound: a run that drifts is above the ~1.3 m/s below which the paper sees no
+    # drift (NOTES.md, Data the paper does not give) -> 3.49 s per lap
+    assert np.all(lap_s < 1.01 * LAP / 1.3), lap_s
+
+
+@pytest.mark.slow
+def test_high_speed_front_stays_on_the_course_and_rear_runs_outside(high_speed):
+    t, front, rear = high_speed['t'], high_speed['front'], high_speed['rear']
+    front_d = oval_distance(front[:, 0], front[:, 1])
+    rear_d = oval_distance(rear[:, 0], rear[:, 1])
+    # Fig. 4(a): the front axle stays on the course. The camera sees the tape ahead of it,
+    # so its offset stays a few tape widths at most: RMS within one tape width (0.02 m),
+    # never beyond 3 (0.06 m)
+    assert np.sqrt(np.mean(front_d ** 2)) < 0.02
+    assert np.max(np.abs(front_d)) < 0.06
+    # mid-curve (the middle third of each semicircle, by the front axle's angle about the
+    # curve's centre): the rear axle runs outside. Without slip it would run on radius
+    # sqrt(R^2 + L^2), 0.048 m outside (NOTES.md, Steady cornering oracles); at speed the
+    # lateral demand grows with v^2 and the rear slides further out, never in. Upper bound:
+    # a body whose sideslip exceeded the tyres' measured range (30 deg, eqs. 8/9) would put
+    # the rear at most L sin 30 deg = 0.113 m further out.
+    no_slip = math.hypot(R, L) - R
+    a_right = np.arctan2(front[:, 0] - XR, -(front[:, 1] - YC))
+    a_left = np.arctan2(-(front[:, 0] - XL), front[:, 1] - YC)
+    mid = (((front[:, 0] > XR) & (a_right > math.pi / 3) & (a_right < 2 * math.pi / 3))
+           | ((front[:, 0] < XL) & (a_left > math.pi / 3) & (a_left < 2 * math.pi / 3)))
+    assert mid.sum() > 1000, 'the run did not reach the middle of its curves'
+    mean = float(np.mean(rear_d[mid]))
+    assert no_slip - 0.005 < mean < no_slip + L * math.sin(math.radians(30)), mean
+
+
+@pytest.mark.slow
+def test_high_speed_drifts_at_every_curve_entry(high_speed, capsys):
+    t, front, turns, case = high_speed['t'], high_speed['front'], high_speed['turns'], high_speed['case']
     starts = np.flatnonzero((case[1:] == 2) & (case[:-1] != 2)) + 1
+    s = COURSE.progress(front[:, 0], front[:, 1])
+    s1, _s2, s3, _lap = COURSE.segment_bounds()
     where = []
-    s1, s2, s3, lap = COURSE.segment_bounds()
     for i in starts:
-        s = COURSE.progress(front[i, 0], front[i, 1])
-        kind, idx = COURSE.segment_at(s)
+        kind, idx = COURSE.segment_at(s[i])
         entry = s1 if idx == 0 else s3
-        where.append((t[i] / 1e9, s, f'{kind} {idx}', s - entry))
+        where.append((t[i] / 1e9, float(s[i]), f'{kind} {idx}', float(s[i] - entry), int(turns[i])))
     with capsys.disabled():
-        print('\nhigh_speed drift episodes (t [s], progress [m], segment, metres after curve entry):')
+        print('\nhigh_speed drift episodes (t [s], progress [m], segment, metres after curve entry, lap):')
         for row in where:
-            print('  %.3f  %.3f  %s  %+.3f' % row)
-    # the physics decides whether and where; what it decided must be at curve entries
-    for _, _, seg, after_entry in where:
-        assert seg.startswith('curve') and 0.0 <= after_entry < 0.5, where
-    assert math.isfinite(front_d.max())
+            print('  %.3f  %.3f  %s  %+.3f  %d' % row)
+    # Fig. 4: "a large steering angle at each curve entrance, a brief drift": every one of
+    # the 6 curve entries of 3 laps drifts, within 0.5 m (a sixth of the semicircle) after
+    # it, nowhere else. The curves are told from the hand-written oval, not from Course.
+    entries = set()
+    for i, (_, _, seg, after_entry, lap) in zip(starts, where):
+        assert in_curve(front[i:i + 1, 0])[0] and seg.startswith('curve'), where
+        assert 0.0 <= after_entry < 0.5, where
+        entries.add((lap, seg))
+    assert len(entries) == 6, (sorted(entries), where)

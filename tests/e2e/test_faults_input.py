@@ -4,13 +4,21 @@ folder", through the launcher.
 * a malformed scenario YAML, an unknown key or a bad value in it: exit 2, one line naming
   the file and the line, nothing started;
 * an unwritable output folder, or one with too little room: exit 2 before anything starts;
-* the disk filling up mid-run (a small tmpfs; needs root to mount, skipped otherwise): the
-  recorder stops with "No space left on device", the launcher stops the rest and exits 1
-  naming it, and the bag is repairable.
+* the disk filling up mid-run (a small tmpfs): the recorder stops with "No space left on
+  device", the launcher stops the rest and exits 1 naming it, and the bag is repairable;
+* the same write failure at the OS boundary without any privilege: the graph runs under
+  RLIMIT_FSIZE, so the bag's write fails with EFBIG ("File too large") as a full disk's
+  fails with ENOSPC; the same path (recorder stops, launcher exits 1, bag repairable).
+
+The two tmpfs tests need mount privilege (root with CAP_SYS_ADMIN). Where mounting is
+refused they skip with the reason printed (-ra) on a workstation, and FAIL under CI=true:
+CI must give its container the privilege (README, Tests). The unwritable-folder and the
+RLIMIT_FSIZE tests need nothing and run everywhere.
 """
 from __future__ import annotations
 
 import os
+import resource
 import subprocess
 import sys
 import time
@@ -48,15 +56,23 @@ def test_bad_scenario_file_exits_2_naming_file_and_line(tmp_path, text, line, ne
     print(lines[0])
 
 
+def _cannot_mount(reason: str):
+    """Skip (a workstation) or fail loudly (CI=true): a CI run must not hide this test."""
+    if os.environ.get('CI', '').lower() == 'true':
+        pytest.fail(f'{reason}; under CI=true this test must run: give the CI container mount '
+                    f'privilege (root with CAP_SYS_ADMIN, e.g. docker run --cap-add SYS_ADMIN)')
+    pytest.skip(f'{reason} (a CI run fails here instead of skipping)')
+
+
 @contextmanager
 def _tmpfs(path: Path, options: str):
     path.mkdir(parents=True, exist_ok=True)
     if os.geteuid() != 0:
-        pytest.skip('mounting a tmpfs needs root')
+        _cannot_mount('mounting a tmpfs needs root')
     res = subprocess.run(['mount', '-t', 'tmpfs', '-o', options, 'tmpfs', str(path)],
                          capture_output=True, text=True)
     if res.returncode != 0:
-        pytest.skip(f'mount -t tmpfs not permitted here: {res.stderr.strip()}')
+        _cannot_mount(f'mount -t tmpfs not permitted here: {res.stderr.strip()}')
     try:
         yield path
     finally:
@@ -65,14 +81,14 @@ def _tmpfs(path: Path, options: str):
 
 def test_unwritable_output_folder_is_refused_before_start(tmp_path):
     if os.geteuid() == 0:
-        ctx = _tmpfs(tmp_path / 'ro', 'ro,size=1m')  # root ignores permission bits
+        # root ignores permission bits; sysfs refuses new entries to root too, with no
+        # mount of our own (a read-only sysfs in a container refuses them as well)
+        out = Path('/sys/kernel/ssm-test-run')
     else:
         (tmp_path / 'ro').mkdir()
         (tmp_path / 'ro').chmod(0o500)
-        ctx = None
-    with ctx if ctx is not None else _nothing():
         out = tmp_path / 'ro' / 'run'
-        res = run_launcher(['--scenario', 'low_speed', '--duration', '1', '--out', str(out)], timeout=60)
+    res = run_launcher(['--scenario', 'low_speed', '--duration', '1', '--out', str(out)], timeout=60)
     lines = [line for line in res.stderr.splitlines() if line.strip()]
     assert res.returncode == 2 and len(lines) == 1, res.stderr
     assert f'output folder {out} is not writable' in lines[0] and '--out' in lines[0], lines[0]
@@ -86,11 +102,6 @@ def test_too_little_free_space_is_refused_before_start(tmp_path):
         assert res.returncode == 2 and len(lines) == 1, res.stderr
         assert 'MiB free under' in lines[0] and 'needs at least' in lines[0], lines[0]
         assert not (mnt / 'run' / 'bag').exists()
-
-
-@contextmanager
-def _nothing():
-    yield
 
 
 def test_disk_full_mid_run_stops_the_recorder_cleanly_and_the_launcher_names_it(tmp_path):
@@ -138,3 +149,34 @@ def test_disk_full_mid_run_stops_the_recorder_cleanly_and_the_launcher_names_it(
         print(res.stdout)
         counts = open_bag(out / 'bag').counts()
         assert counts['/clock'] > 100, counts
+
+
+def _limit_file_size():
+    """In the launcher's child: every file it and its nodes write stops at 8 MB (EFBIG).
+
+    Python ignores SIGXFSZ (and an ignored signal stays ignored across exec), so a write
+    past the limit fails with OSError EFBIG instead of killing the process.
+    """
+    resource.setrlimit(resource.RLIMIT_FSIZE, (8_000_000, 8_000_000))
+
+
+def test_write_failure_mid_run_without_privilege_stops_cleanly_and_the_bag_repairs(tmp_path):
+    out = tmp_path / 'run'
+    cmd = [sys.executable, '-m', 'ssm_bringup.launcher', '--quiet', '--scenario', 'low_speed',
+           '--duration', '60', '--out', str(out)]
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=300, env=dict(os.environ),
+                         stdin=subprocess.DEVNULL, preexec_fn=_limit_file_size)
+    # ~17 MB per sim second: the bag reaches 8 MB after about half a second
+    assert res.returncode == 1, res.stderr
+    assert 'node recorder ended with exit code 1' in res.stderr, res.stderr
+    assert 'File too large' in res.stderr and 'scripts/bag repair' in res.stderr, res.stderr
+    mcap = next((out / 'bag').glob('*.mcap'))
+    assert mcap.stat().st_size <= 8_000_000
+    with pytest.raises(BagTruncatedError, match='scripts/bag repair'):
+        open_bag(out / 'bag')
+    fix = subprocess.run([sys.executable, '-m', 'ssm_bag.cli', 'repair', str(out / 'bag')],
+                         capture_output=True, text=True, timeout=120)
+    assert fix.returncode == 0, fix.stderr
+    counts = open_bag(out / 'bag').counts()
+    # what was recorded before the failure is kept: the 1 kHz topics up to that point
+    assert counts['/clock'] > 100 and counts['/ssm/vehicle/odom'] > 100, counts

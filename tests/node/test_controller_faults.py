@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 
 import pytest
+from rclpy.exceptions import InvalidParameterTypeException
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import Image, JointState
 
@@ -92,7 +93,7 @@ def test_run_time_change_of_kp_is_refused_with_the_bound_and_old_value_kept(valu
         try:
             res = node.set_parameters([Parameter('kp', ptype, value)])[0]
             ok, reason = res.successful, res.reason
-        except Exception as exc:  # rclpy refuses a wrong type by raising
+        except InvalidParameterTypeException as exc:  # rclpy refuses a wrong type by raising
             ok, reason = False, f'{type(exc).__name__}: {exc}'
         print(f'kp={value!r}: refused: {reason}')
         assert not ok

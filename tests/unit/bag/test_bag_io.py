@@ -156,4 +156,6 @@ def test_chunks_bounded_and_flushed_before_close(tmp_path):
     w.maybe_flush()
     assert w.mcap_path.stat().st_size > size
     w.close()
-    assert isinstance(BagError(), Exception)
+    b = bag.open_bag(tmp_path / 'b')  # closed: every message written is in the bag, readable
+    assert b.counts() == {'/clock': 2001}
+    assert b.verify() == 2001

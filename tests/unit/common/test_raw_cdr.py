@@ -157,10 +157,12 @@ def test_unknown_encapsulation_and_absurd_counts_are_refused():
     struct.pack_into('<I', huge, 4 + 16, 10**9)  # name count, after stamp and frame_id ''
     with pytest.raises(raw_cdr.CdrDecodeError, match='runs past the end'):
         raw_cdr.read_joint_state(bytes(huge))
-    img = serialize_message(Image(height=1, width=1, encoding='mono8', step=1, data=b'\x01'))
+    msg = Image(height=1, width=1, encoding='mono8', step=1, data=b'\x01')
+    msg.header.stamp.sec, msg.header.stamp.nanosec = 3, 5
+    img = serialize_message(msg)
     with pytest.raises(raw_cdr.CdrDecodeError, match='sensor_msgs/Image'):
         raw_cdr.read_image(img[:-1])
-    assert math.isfinite(raw_cdr.clock_ns(img))  # any Header-first message has a stamp
+    assert raw_cdr.clock_ns(img) == 3_000_000_005  # any Header-first message has its stamp read
 
 
 @settings(max_examples=300, deadline=None, derandomize=True)

@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from rclpy.serialization import serialize_message
@@ -30,7 +31,7 @@ from ssm_mocap.core import MocapEmulator, MocapError, MocapParams
 from ssm_bringup import scenario as scn
 from ssm_bag.cdr import stamp_ns
 from ssm_bag.errors import BagError
-from ssm_vehicle_sim.core.errors import SimError
+from ssm_vehicle_sim.core.errors import CommandError, SimError
 from ssm_vehicle_sim.core.params import VehicleSimParams
 from ssm_vehicle_sim.core.plant import Plant
 from ssm_vehicle_sim.core.schedule import CommandSchedule
@@ -153,10 +154,14 @@ def _plant() -> Plant:
 def test_schedule_refuses_bad_frame_indices_with_its_error(j):
     sched = CommandSchedule(1)
     from ssm_vehicle_sim.core.plant import Command
-    try:
-        sched.add(j, Command(0.0, 0.0, 1.0))
-    except SimError:
-        assert not (isinstance(j, int) and not isinstance(j, bool) and j >= 0)
+    valid = isinstance(j, int) and not isinstance(j, bool) and j >= 0
+    if valid:  # a good index is stored (a fresh schedule: nothing in use, no duplicate)
+        assert sched.add(j, Command(0.0, 0.0, 1.0)) is True
+        assert sched.received == 1
+    else:      # a bad one is refused with the core's error naming it, and nothing is stored
+        with pytest.raises(CommandError, match='command frame index must be an integer >= 0'):
+            sched.add(j, Command(0.0, 0.0, 1.0))
+        assert sched.received == 0
 
 
 # --- mocap state feeding -------------------------------------------------------------------

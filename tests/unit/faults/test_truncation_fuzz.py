@@ -54,7 +54,9 @@ def _check_outcome(d: Path, original: dict) -> str:
         bag.open_bag(d)
         opened = True
     except BagError as exc:
-        assert 'scripts/bag repair' in str(exc) or type(exc).__name__ != 'BagError', exc
+        # every refusal of a damaged bag, whichever subclass, names the command that fixes it
+        assert type(exc) is not BagError, f'a bare BagError, not a specific subclass: {exc}'
+        assert 'scripts/bag repair' in str(exc), (type(exc).__name__, str(exc))
         opened = False
     try:
         report = repair(d)

@@ -1,6 +1,8 @@
 """Variable kinetic friction: cases 1 -> 2 -> 3 -> 1, T_d exact in nanoseconds, static model."""
 from __future__ import annotations
 
+import math
+
 import pytest
 
 from ssm_vehicle_sim.core.friction import DRIFT, GRIP, SLIP, FrictionModel
@@ -115,9 +117,55 @@ def test_forced_drift_in_the_plant_goes_1_2_3_1_with_exact_td(extra, cycles):
     assert all(o.rear_friction_force == 0.0 for o in outs if o.friction_case == 1)
 
 
+def _trigger_time_single_track(rate: float, t_cmd: float, u: float = 2.0) -> float:
+    """When the rear grip force first exceeds drift_trigger_mu x W_r [s]: an oracle apart
+    from the plant.
+
+    Hand-written single-track model (Table 1: m, I, l_f, l_r; eqs. 8/9 offset-free, 2 tyres
+    per axle, case-1 mu_s = 0.9, mu_f = 1), constant forward speed u [m/s] (the motor
+    changes it by < 0.1 % in 3 ms), explicit Euler at 10 us (10x finer than the plant's
+    RK4 substep). The rear wheels turn from 0 at ``t_cmd`` at the rate limit ``rate``
+    [rad/s] to -0.5 rad. Trigger: |2 U_2(beta_r)| > 0.9 x 4.49 N, reached at
+    beta_r = 2.058 deg; kinematically (no body motion) that is 1.80 ms after t_cmd, but the
+    rear force yaws the body and moves the rear axle sideways, which lowers the slip angle
+    and delays the trigger by ~0.65 ms.
+    """
+    m, inertia, lf, lr = 1.378, 5.8e-3, 0.075, 0.15
+    c1 = (-2.146e-5, 1.824e-3, -5.923e-2, 0.958)
+    c2 = (-2.542e-5, 2.183e-3, -7.066e-2, 1.118)
+
+    def tyre(c, beta_deg):
+        b = abs(beta_deg)
+        return math.copysign(((c[0] * b + c[1]) * b + c[2]) * b * b + c[3] * b, beta_deg)
+
+    dt, vy, w, t = 1e-5, 0.0, 0.0, 0.0
+    while t < t_cmd + 0.01:
+        delta = -min(rate * max(t - t_cmd, 0.0), 0.5)
+        beta_r = math.degrees(math.atan2(vy - lr * w, u) - delta)
+        beta_f = math.degrees(math.atan2(vy + lf * w, u))
+        f_r, f_f = -2 * 1.0 * tyre(c2, beta_r), -2 * 0.9 * tyre(c1, beta_f)
+        if abs(f_r) > 0.9 * W_R:
+            return t
+        vy += ((f_f + f_r * math.cos(delta)) / m - u * w) * dt
+        w += ((lf * f_f - lr * f_r * math.cos(delta)) / inertia) * dt
+        t += dt
+    raise AssertionError('the oracle never triggered')
+
+
 def test_rate_limited_trigger_fires_between_millisecond_boundaries():
     plant, _ = _forced_drift({'steer_servo.rate_limit': 20.0})
-    assert plant.friction.transitions[0].t_ns == 12_400_000
+    t_ns = plant.friction.transitions[0].t_ns
+    # the command (rear at -0.5 rad) acts from step 10, t = 10 ms; at 20 rad/s the steering
+    # ramps through the trigger's slip angle mid-millisecond
+    oracle_ns = _trigger_time_single_track(20.0, 0.010) * 1e9       # 12.45 ms
+    assert t_ns % DT_NS == 0                  # the plant decides at its 0.1 ms substep starts
+    # within one substep of the oracle: the plant reads the state at a substep's start,
+    # with the servo already advanced over that substep
+    assert abs(t_ns - oracle_ns) <= DT_NS, (t_ns, oracle_ns)
+    assert t_ns % 1_000_000 != 0              # between millisecond boundaries
+    # 12.4 ms: the substep start just before the oracle's 12.45 ms (the plant's servo angle
+    # leads its state by one substep); pinned so that a change of either shows here
+    assert t_ns == 12_400_000
 
 
 def test_static_friction_model_in_the_plant():
