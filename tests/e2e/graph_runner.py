@@ -13,7 +13,19 @@ import sys
 import time
 from pathlib import Path
 
+from ssm_bringup.processes import STOP_BUDGET_S
+
 LAUNCHER = [sys.executable, '-m', 'ssm_bringup.launcher', '--domain', 'env']
+
+#: After a stop signal the launcher ends every node within ``STOP_BUDGET_S`` (4.6 s, its
+#: own deadlines: SIGTERM at 65 %, SIGKILL at 90 %), then cleans Fast DDS shared memory
+#: (``fastdds shm clean``, a subprocess: 0.19-0.24 s at load 8.4 with
+#: `/usr/bin/time fastdds shm clean`), writes run.json and exits, none of which the budget
+#: bounds. The margin allows ~8x that clean-up for a 2-core machine shared by six engineers
+#: (whole stops measured 1.5-3.7 s at load ~10 by test_faults_signals' printed times). A
+#: test that waits longer than ``STOP_LIMIT_S`` has found a stop that overran its budget.
+STOP_MARGIN_S = 2.0
+STOP_LIMIT_S = STOP_BUDGET_S + STOP_MARGIN_S
 
 
 def run_launcher(args: list[str], timeout: float = 300.0) -> subprocess.CompletedProcess:

@@ -65,16 +65,28 @@ def test_short_bench_writes_every_figure_and_compares(tmp_path):
             continue
         assert t['verdict'] in ('PASS', 'FAIL'), (key, t)
     assert 'PASS' in res.stdout or 'FAIL' in res.stdout
-    # --compare against itself: nothing moved
+    # --compare against a doctored copy: the old headless rtf 1000x the measured one (now
+    # 99.9 % lower: worse), the old wall time 1000x (now 99.9 % lower: better). Machine noise
+    # cannot move a figure by that much, nor hide it; the other figures may or may not move.
+    old = json.loads((out / 'bench.json').read_text())
+    head = old['figures']['headless']
+    head['rtf']['median'] *= 1000
+    head['wall_s']['median'] *= 1000
+    doctored = tmp_path / 'old.json'
+    doctored.write_text(json.dumps(old))
     res2 = subprocess.run([sys.executable, '-m', 'ssm_bench.bench', '--short', '--only', 'headless',
                            '--duration', '0.5', '--out', str(tmp_path / 'b2'),
-                           '--compare', str(out / 'bench.json')],
+                           '--compare', str(doctored)],
                           capture_output=True, text=True, timeout=300, env=dict(os.environ),
                           stdin=subprocess.DEVNULL)
     assert res2.returncode == 0, res2.stderr[-3000:]
-    assert 'compared with' in res2.stdout
+    assert f'compared with {doctored}' in res2.stdout
     moved = json.loads((tmp_path / 'b2' / 'bench.json').read_text())['compare']['moved']
-    assert isinstance(moved, list)
+    flagged = {line.split(':')[0]: line for line in moved}
+    assert flagged['headless.rtf'].endswith('(worse)'), moved
+    assert flagged['headless.wall_s'].endswith('(better)'), moved
+    for line in moved:
+        assert f'  {line}' in res2.stdout   # printed as well as written
 
 
 def test_floor_refuses_a_run_too_short_to_measure():

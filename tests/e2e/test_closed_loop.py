@@ -10,6 +10,7 @@ import math
 import numpy as np
 import pytest
 
+import oval
 from graph_runner import run_launcher
 from ssm_bag import joint_states, named_scalars, odometry, open_bag
 from ssm_vehicle_sim.core.course import Course
@@ -20,20 +21,9 @@ L_F, L_R = 0.075, 0.15
 L = L_F + L_R
 COURSE = Course()
 
-# The oval written out by hand (NOTES.md, Geometry), not taken from Course: the high-speed
-# checks below hold the plant to the paper's course even if Course itself were wrong.
-R, XL, XR, YC = 0.5, -0.5, 0.2, 0.0
-LAP = 2 * 0.7 + 2 * math.pi * R                  # 4.5416 m
-
-
-def oval_distance(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """Signed distance [m] to the oval's centreline, > 0 outside (hand-written oracle)."""
-    return np.where(x < XL, np.hypot(x - XL, y - YC) - R,
-                    np.where(x > XR, np.hypot(x - XR, y - YC) - R, np.abs(y - YC) - R))
-
-
-def in_curve(x: np.ndarray) -> np.ndarray:
-    return (x < XL) | (x > XR)
+# the high-speed checks use the hand-written oval (tests/support/oval.py), not Course
+R, XL, XR, YC, LAP = oval.R, oval.XL, oval.XR, oval.YC, oval.LAP
+oval_distance, in_curve = oval.distance, oval.in_curve
 
 
 def axles(bag):
@@ -59,8 +49,8 @@ def test_low_speed_geometry_matches_the_ssm_oracles(tmp_path):
     bag = open_bag(out / 'bag')
     t, front, rear = axles(bag)
     settled = t >= 500_000_000
-    front_d = COURSE.signed_distance(front[:, 0], front[:, 1])
-    rear_d = COURSE.signed_distance(rear[:, 0], rear[:, 1])
+    front_d = oval_distance(front[:, 0], front[:, 1])
+    rear_d = oval_distance(rear[:, 0], rear[:, 1])
     assert np.max(np.abs(front_d[settled])) < 0.015
     mid = mid_curve_mask(front) & settled
     assert mid.sum() > 500, 'the run did not reach the middle of a curve'
@@ -84,8 +74,7 @@ def high_speed(tmp_path_factory):
     # laps without the plant's LapCounter (which ends the run): the front axle's angle seen
     # from the oval's centre (-0.15, 0), unwrapped; one lap is one turn of 2 pi, and the
     # times it passes the start angle again are the lap ends
-    ang = np.unwrap(np.arctan2(front[:, 1] - YC, front[:, 0] - (XL + XR) / 2))
-    turns = (ang - ang[0]) / (2 * math.pi)
+    turns = oval.turns(front[:, 0], front[:, 1])
     tyres = named_scalars(bag, '/ssm/vehicle/tyre_state')
     return {'t': t, 'front': front, 'rear': rear, 'turns': turns, 'case': tyres['friction_case']}
 

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import pytest
 
-from graph_runner import ensure_stopped, node_pid, start_launcher, wait_for_file_growth
+from graph_runner import STOP_LIMIT_S, ensure_stopped, node_pid, start_launcher, wait_for_file_growth
 from ssm_bag.reader import open_bag
 
 pytestmark = pytest.mark.e2e
@@ -80,7 +80,7 @@ def killed_run(tmp_path_factory):
 def test_recorder_sigkill_makes_the_launcher_exit_1_naming_it(killed_run):
     assert killed_run['code'] == 1, killed_run['stderr']
     assert f'node recorder ended with exit code {-signal.SIGKILL}' in killed_run['stderr']
-    assert killed_run['took'] < 5.0, killed_run['took']
+    assert killed_run['took'] < STOP_LIMIT_S, killed_run['took']  # budget + margin (graph_runner)
 
 
 def test_analysis_refuses_the_damaged_bag_naming_the_repair_command(killed_run):

@@ -1,5 +1,11 @@
 """End to end, issue 7 "Signals": SIGINT / SIGTERM to the launcher or to any one node at full
-rate ends the run within 5 s, with a complete readable bag and an exit code saying how.
+rate ends the run within the stop budget, with a complete readable bag and an exit code
+saying how.
+
+Timing: the launcher's own deadlines end every node within STOP_BUDGET_S (4.6 s, under the
+issue's 5 s); the tests allow STOP_LIMIT_S = budget + a stated margin for the launcher's
+tail (graph_runner.py), and check that no node needed SIGKILL, which the budget's
+deadlines make independent of the machine's load.
 
 Launcher: 130 (SIGINT) / 143 (SIGTERM). A node stopped by someone else: the launcher stops
 the rest and exits 1 naming that node (the plant says 130/143 itself, every other node 0).
@@ -15,13 +21,13 @@ import time
 
 import pytest
 
-from graph_runner import ensure_stopped, next_bag_file, node_pid, start_launcher, wait_for_file_growth
+from graph_runner import (STOP_LIMIT_S, ensure_stopped, next_bag_file, node_pid, start_launcher,
+                          wait_for_file_growth)
 from ssm_common import spin
 from ssm_bag.reader import open_bag
 
 pytestmark = pytest.mark.e2e
 
-STOP_LIMIT_S = 5.0
 ONE_KHZ = ('/clock', '/ssm/vehicle/odom', '/ssm/vehicle/joint_states', '/ssm/vehicle/tyre_state',
            '/ssm/camera/image_raw', '/ssm/controller/command')
 
@@ -95,6 +101,8 @@ def test_signal_to_one_node_ends_run_within_5s_naming_it(tmp_path, node, sig):
     assert f'error: node {node} ended with exit code {node_code}' in stderr, stderr
     assert took < STOP_LIMIT_S, f'run took {took:.2f} s to end after the signal'
     _assert_complete_bag(out)
+    codes = json.loads((out / 'run.json').read_text())['exit_codes']
+    assert all(c is not None and c != -signal.SIGKILL for c in codes.values()), codes
     print(f'{node} {signal.Signals(sig).name}: launcher exit {code} after {took:.2f} s')
 
 

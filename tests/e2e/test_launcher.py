@@ -6,10 +6,13 @@ import os
 import signal
 import time
 
+import numpy as np
 import pytest
 
+import oval
 from graph_runner import (ensure_stopped, next_bag_file, node_pid, run_launcher, start_launcher, stop,
                           wait_for_file_growth)
+from ssm_bag import odometry
 from ssm_bag.reader import open_bag
 
 pytestmark = pytest.mark.e2e
@@ -32,8 +35,26 @@ def test_short_lockstep_run_is_complete_with_exact_counts(tmp_path):
     assert counts['/ssm/mocap/markers'] in (480, 481)  # floor(1999 * 0.24) + 1 = 480
     assert counts['/ssm/controller/log'] == 200
     assert counts['/ssm/camera/camera_info'] == 1
+    # the metrics of the real run against the bag, recomputed here with the hand-written
+    # oval (tests/support/oval.py) rather than the analysis' Course
     metrics = json.loads((out / 'metrics.json').read_text())
-    assert metrics, 'empty metrics'
+    assert metrics['sim_duration_s'] == pytest.approx(1.999, abs=1e-9)   # last of 2000 1 ms steps
+    assert metrics['lap_length_m'] == pytest.approx(oval.LAP, abs=1e-12)
+    for topic in ONE_KHZ:
+        assert metrics['counts'][topic]['received'] == counts[topic] == 2000
+        assert metrics['counts'][topic]['missing_total'] == 0
+    od = odometry(open_bag(out / 'bag'))
+    front, rear = oval.axles(od.x, od.y, od.theta)
+    d_front = oval.distance(front[:, 0], front[:, 1])
+    o = metrics['overall']
+    assert o['laps_completed'] == 0 and metrics['laps'][0]['complete'] is False  # ~2 m of 4.54
+    assert o['front_rms'] == pytest.approx(float(np.sqrt(np.mean(d_front ** 2))), abs=1e-9)
+    assert o['front_max'] == pytest.approx(float(np.max(np.abs(d_front))), abs=1e-9)
+    path = float(np.sum(np.hypot(*np.diff(front, axis=0).T)))
+    assert o['front_speed_mean'] == pytest.approx(path / 1.999, rel=0.01)
+    assert 0.8 < o['front_speed_mean'] < 1.0   # duty 0.45: top 0.99 m/s, starts at 1.0 m/s
+    # the paper sees no drift below ~1.3 m/s
+    assert o['drift_count'] == 0 and metrics['drift_episodes'] == []
 
 
 @pytest.mark.parametrize('args,needle', [

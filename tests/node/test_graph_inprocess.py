@@ -28,8 +28,9 @@ def test_lockstep_does_not_advance_past_a_missing_command(ros_context):
     try:
         plant = g['vehicle_sim']
         g.spin_until(lambda: plant.started, 20, 'the plant to start')
-        g.spin_for(1.0)
         # latency 1: step 0 runs on the initial targets, step 1 needs the command for frame 0
+        g.spin_until(lambda: plant.plant.k >= 1, 20, 'step 0 on the initial targets')
+        g.spin_for(1.0)  # the stated window in which nothing may advance (timeout is 30 s)
         assert plant.plant.k == 1
         helper = ros_context and plant.create_publisher(JointState, '/ssm/controller/command', qos.stream())
         cmd = JointState()

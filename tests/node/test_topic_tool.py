@@ -12,6 +12,7 @@ import signal
 import subprocess
 import sys
 import threading
+import time
 from pathlib import Path
 
 import pytest
@@ -19,7 +20,7 @@ import rclpy
 import yaml
 from geometry_msgs.msg import Pose, PoseArray
 from nav_msgs.msg import Odometry
-from rclpy.qos import QoSProfile
+from rclpy.qos import DurabilityPolicy, QoSProfile
 from sensor_msgs.msg import Image
 from std_msgs.msg import String
 
@@ -70,7 +71,7 @@ def publishers():
     thread = threading.Thread(target=loop, daemon=True)
     thread.start()
     try:
-        yield
+        yield node
     finally:
         stop.set()
         thread.join()
@@ -208,8 +209,18 @@ def test_echo_volatile_skips_the_history_of_a_latched_topic(publishers):
                              '--once', '--qos-durability', 'volatile'], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, env=dict(os.environ))
     try:
+        # readiness: the tool's volatile subscription shows in the graph (so it has
+        # initialised rclpy and its SIGINT handling is in place; the transient-local one of
+        # the line above may linger there a while); up to 60 s of discovery under load
+        deadline = time.monotonic() + 60
+        while not any(i.qos_profile.durability == DurabilityPolicy.VOLATILE
+                      for i in publishers.get_subscriptions_info_by_topic(LATCHED)):
+            assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()
+            time.sleep(0.05)
+        # matched: a transient-local history would arrive now; volatile gets nothing, and
+        # --once keeps waiting. 1 s of nothing is the stated window.
         with pytest.raises(subprocess.TimeoutExpired):
-            proc.wait(timeout=4)  # nothing new is published on it
+            proc.wait(timeout=1.0)
         proc.send_signal(signal.SIGINT)
         out, _ = proc.communicate(timeout=30)
         assert proc.returncode == 0 and 'latched-once' not in out

@@ -56,6 +56,9 @@ class Synth:
     drop_odom: tuple[int, ...] = (3000, 3001)   # steps whose odom message is left out
     occlude_every: int = 50          # every n-th mocap sample has the rear marker NaN
     custom: dict[str, str] = field(default_factory=lambda: {'l_f': str(L_F), 'l_r': str(L_R)})
+    # front axle held this far outside the centreline [m] (along the outward normal, right
+    # of the direction of travel) on the straights and in the curves: a known tracking error
+    front_offset: tuple[float, float] = (0.0, 0.0)
 
     def front_pose(self, t_s: float) -> tuple[float, float, float, float]:
         """Front axle x, y [m], heading [rad], yaw rate [rad/s] at time ``t_s``."""
@@ -63,7 +66,8 @@ class Synth:
         s = self.v * t_s
         x, y, h = course.pose_at(s)
         omega = self.v * course.curvature_at(s)
-        return x, y, h, omega
+        off = self.front_offset[1 if omega else 0]
+        return x + off * math.sin(h), y - off * math.cos(h), h, omega
 
 
 def write_synth_bag(bag_dir: Path, syn: Synth | None = None, **writer_kw) -> Synth:
