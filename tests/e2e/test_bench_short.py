@@ -42,6 +42,7 @@ AGAINST_REF = ('ref_wall_s', 'ref_cpu_s', 'ref_data_cpu_s', 'speedup_wall', 'spe
                'speedup_data_cpu', 'metrics_differ')
 
 
+@pytest.mark.slow
 def test_short_bench_writes_every_figure_and_compares(tmp_path):
     out = tmp_path / 'bench'
     cmd = [sys.executable, '-m', 'ssm_bench.bench', '--short', '--duration', '1.0', '--out', str(out)]

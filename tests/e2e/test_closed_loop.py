@@ -15,7 +15,7 @@ from graph_runner import run_launcher
 from ssm_bag import joint_states, named_scalars, odometry, open_bag
 from ssm_vehicle_sim.core.course import Course
 
-pytestmark = pytest.mark.e2e
+pytestmark = [pytest.mark.e2e, pytest.mark.slow]  # each test starts the whole graph
 
 L_F, L_R = 0.075, 0.15
 L = L_F + L_R
@@ -79,7 +79,6 @@ def high_speed(tmp_path_factory):
     return {'t': t, 'front': front, 'rear': rear, 'turns': turns, 'case': tyres['friction_case']}
 
 
-@pytest.mark.slow
 def test_high_speed_runs_three_laps_counted_independently(high_speed):
     turns = high_speed['turns']
     # the scenario ends once the front axle has completed 3 laps (sim.laps: 3); it stops in
@@ -88,7 +87,6 @@ def test_high_speed_runs_three_laps_counted_independently(high_speed):
     assert np.all(np.diff(turns) > 0), 'the front axle went backwards'
 
 
-@pytest.mark.slow
 def test_high_speed_lap_times_lie_between_top_speed_and_the_drift_threshold(high_speed):
     t, turns = high_speed['t'], high_speed['turns']
     ends = [t[np.argmax(turns >= k)] for k in (1, 2, 3)]
@@ -102,7 +100,6 @@ def test_high_speed_lap_times_lie_between_top_speed_and_the_drift_threshold(high
     assert np.all(lap_s < 1.01 * LAP / 1.3), lap_s
 
 
-@pytest.mark.slow
 def test_high_speed_front_stays_on_the_course_and_rear_runs_outside(high_speed):
     t, front, rear = high_speed['t'], high_speed['front'], high_speed['rear']
     front_d = oval_distance(front[:, 0], front[:, 1])
@@ -128,7 +125,6 @@ def test_high_speed_front_stays_on_the_course_and_rear_runs_outside(high_speed):
     assert no_slip - 0.005 < mean < no_slip + L * math.sin(math.radians(30)), mean
 
 
-@pytest.mark.slow
 def test_high_speed_drifts_at_every_curve_entry(high_speed, capsys):
     t, front, turns, case = high_speed['t'], high_speed['front'], high_speed['turns'], high_speed['case']
     starts = np.flatnonzero((case[1:] == 2) & (case[:-1] != 2)) + 1

@@ -1,5 +1,6 @@
 """End to end, issue 7 "Determinism": two lockstep runs with the same seed give
-byte-identical serialized messages on every topic; another seed gives other mocap noise.
+byte-identical serialized messages on every topic; another seed gives other mocap noise;
+the one-process graph (``--compose``) records the same bytes as the five processes.
 
 Compares, per topic, the sequence of (log time, raw CDR bytes) read straight from the MCAP
 files, so any difference in any field of any message (or in order or count) fails.
@@ -14,15 +15,16 @@ from mcap.reader import make_reader
 from graph_runner import run_launcher
 from ssm_bag.reader import find_mcap
 
-pytestmark = pytest.mark.e2e
+pytestmark = [pytest.mark.e2e, pytest.mark.slow]  # each test starts the whole graph
 
 SIM_S = '1.5'
 UNSTAMPED = ('/ssm/controller/state',)
 
 
-def _record(out, seed: int) -> dict[str, list[tuple[int, bytes]]]:
+def _record(out, seed: int, compose: bool = False) -> dict[str, list[tuple[int, bytes]]]:
     res = run_launcher(['--scenario', 'high_speed', '--duration', SIM_S, '--seed', str(seed),
-                        '--no-analysis', '--out', str(out)], timeout=240)
+                        '--no-analysis', '--out', str(out)] + (['--compose'] if compose else []),
+                       timeout=240)
     assert res.returncode == 0, res.stderr[-3000:]
     topics: dict[str, list[tuple[int, bytes]]] = {}
     with find_mcap(out / 'bag').open('rb') as f:
@@ -34,7 +36,9 @@ def _record(out, seed: int) -> dict[str, list[tuple[int, bytes]]]:
 @pytest.fixture(scope='module')
 def runs(tmp_path_factory):
     root = tmp_path_factory.mktemp('determinism')
-    return {name: _record(root / name, seed) for name, seed in (('a', 11), ('b', 11), ('c', 12))}
+    runs = {name: _record(root / name, seed) for name, seed in (('a', 11), ('b', 11), ('c', 12))}
+    runs['compose'] = _record(root / 'compose', 11, compose=True)
+    return runs
 
 
 def _digest(seq) -> str:
@@ -43,6 +47,28 @@ def _digest(seq) -> str:
         h.update(t.to_bytes(8, 'little'))
         h.update(data)
     return h.hexdigest()[:16]
+
+
+def _differing(a, b) -> dict:
+    differing = {}
+    for topic in sorted(set(a) | set(b)):
+        stamped = topic not in UNSTAMPED
+        x = a.get(topic, []) if stamped else [d for _, d in a.get(topic, [])]
+        y = b.get(topic, []) if stamped else [d for _, d in b.get(topic, [])]
+        if x != y:
+            first = next((i for i, (p, q) in enumerate(zip(x, y)) if p != q), min(len(x), len(y)))
+            differing[topic] = (len(x), len(y), f'first difference at message {first}')
+    return differing
+
+
+def test_compose_records_the_same_bytes_as_the_five_processes(runs):
+    """--compose (every node in one process, one executor) for the same seed: complete (every
+    1 kHz topic 1500 messages, as the process graph) and byte-identical on every topic."""
+    a, c = runs['a'], runs['compose']
+    assert sorted(c) == sorted(a)
+    for topic in ('/clock', '/ssm/vehicle/odom', '/ssm/camera/image_raw', '/ssm/controller/command'):
+        assert len(c[topic]) == 1500, (topic, len(c[topic]))
+    assert not _differing(a, c), _differing(a, c)
 
 
 def test_same_seed_gives_byte_identical_messages_on_every_topic(runs):

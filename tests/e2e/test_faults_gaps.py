@@ -19,7 +19,7 @@ from ssm_bag.reader import find_mcap, open_bag
 from ssm_bag.writer import BagWriter
 from ssm_common.topics import spec_for
 
-pytestmark = pytest.mark.e2e
+pytestmark = [pytest.mark.e2e, pytest.mark.slow]  # each test starts the whole graph
 
 # topic -> indices of the messages to leave out (holes of 1, 3 and 2 messages)
 HOLES = {'/ssm/vehicle/odom': [100], '/ssm/camera/image_raw': [200, 201, 202],

@@ -23,7 +23,7 @@ import pytest
 from graph_runner import STOP_LIMIT_S, ensure_stopped, node_pid, start_launcher, wait_for_file_growth
 from ssm_bag.reader import open_bag
 
-pytestmark = pytest.mark.e2e
+pytestmark = [pytest.mark.e2e, pytest.mark.slow]  # each test starts the whole graph
 
 SHM = Path('/dev/shm')
 

@@ -104,6 +104,7 @@ def test_too_little_free_space_is_refused_before_start(tmp_path):
         assert not (mnt / 'run' / 'bag').exists()
 
 
+@pytest.mark.slow
 def test_disk_full_mid_run_stops_the_recorder_cleanly_and_the_launcher_names_it(tmp_path):
     with _tmpfs(tmp_path / 'disk', 'size=240m') as mnt:
         out = mnt / 'run'
@@ -160,6 +161,7 @@ def _limit_file_size():
     resource.setrlimit(resource.RLIMIT_FSIZE, (8_000_000, 8_000_000))
 
 
+@pytest.mark.slow
 def test_write_failure_mid_run_without_privilege_stops_cleanly_and_the_bag_repairs(tmp_path):
     out = tmp_path / 'run'
     cmd = [sys.executable, '-m', 'ssm_bringup.launcher', '--quiet', '--scenario', 'low_speed',

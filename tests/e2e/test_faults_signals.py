@@ -26,7 +26,7 @@ from graph_runner import (STOP_LIMIT_S, ensure_stopped, next_bag_file, node_pid,
 from ssm_common import spin
 from ssm_bag.reader import open_bag
 
-pytestmark = pytest.mark.e2e
+pytestmark = [pytest.mark.e2e, pytest.mark.slow]  # each test starts the whole graph
 
 ONE_KHZ = ('/clock', '/ssm/vehicle/odom', '/ssm/vehicle/joint_states', '/ssm/vehicle/tyre_state',
            '/ssm/camera/image_raw', '/ssm/controller/command')

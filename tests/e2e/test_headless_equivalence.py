@@ -8,7 +8,7 @@ import pytest
 from graph_runner import run_launcher
 from ssm_bringup import headless
 
-pytestmark = pytest.mark.e2e
+pytestmark = [pytest.mark.e2e, pytest.mark.slow]  # each test starts the whole graph
 
 FIELDS = ('t', 'x', 'y', 'qx', 'qy', 'qz', 'qw', 'v_forward', 'v_left', 'omega')
 

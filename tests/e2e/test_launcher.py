@@ -21,6 +21,7 @@ ONE_KHZ = ('/clock', '/ssm/vehicle/odom', '/ssm/vehicle/joint_states', '/ssm/veh
            '/ssm/camera/image_raw', '/ssm/controller/command')
 
 
+@pytest.mark.slow
 def test_short_lockstep_run_is_complete_with_exact_counts(tmp_path):
     out = tmp_path / 'run'
     res = run_launcher(['--scenario', 'low_speed', '--duration', '2.0', '--seed', '4', '--out', str(out)])
@@ -74,6 +75,7 @@ def test_bad_input_exits_2_with_one_line_and_starts_nothing(tmp_path, args, need
     assert not (out / 'bag').exists() and not (out / 'logs').exists()
 
 
+@pytest.mark.slow
 def test_killing_one_node_stops_the_rest_and_names_it(tmp_path):
     out = tmp_path / 'kill'
     proc = start_launcher(['--scenario', 'low_speed', '--duration', '120', '--out', str(out)])
@@ -89,6 +91,7 @@ def test_killing_one_node_stops_the_rest_and_names_it(tmp_path):
     assert open_bag(out / 'bag').counts()['/ssm/vehicle/odom'] > 0  # the bag was closed cleanly
 
 
+@pytest.mark.slow
 def test_sigint_closes_a_complete_bag(tmp_path):
     out = tmp_path / 'sigint'
     proc = start_launcher(['--scenario', 'high_speed', '--duration', '120', '--out', str(out)])
@@ -122,6 +125,7 @@ def _node_processes(out) -> list[int]:
     return pids
 
 
+@pytest.mark.slow
 def test_a_killed_launcher_leaves_no_node_behind(tmp_path):
     out = tmp_path / 'orphans'
     proc = start_launcher(['--scenario', 'low_speed', '--duration', '120', '--out', str(out)])

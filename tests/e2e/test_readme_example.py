@@ -10,7 +10,7 @@ import pytest
 
 from graph_runner import run_launcher
 
-pytestmark = pytest.mark.e2e
+pytestmark = [pytest.mark.e2e, pytest.mark.slow]  # each test starts the whole graph
 
 README = Path(__file__).resolve().parents[2] / 'README.md'
 

@@ -9,7 +9,7 @@ import pytest
 
 from graph_runner import next_bag_file, start_launcher, stop, wait_for_file_growth
 
-pytestmark = pytest.mark.e2e
+pytestmark = [pytest.mark.e2e, pytest.mark.slow]  # each test starts the whole graph
 
 TOPICS = ['/clock', '/ssm/vehicle/odom', '/ssm/vehicle/joint_states', '/ssm/vehicle/tyre_state',
           '/ssm/vehicle/status', '/ssm/camera/image_raw', '/ssm/camera/camera_info',

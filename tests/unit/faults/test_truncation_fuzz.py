@@ -21,6 +21,8 @@ import ssm_bag as bag  # noqa: E402
 from ssm_bag.errors import BagError, RepairError  # noqa: E402
 from ssm_bag.repair import repair  # noqa: E402
 
+pytestmark = pytest.mark.slow  # ~100 s in all on a loaded 2-core machine (4 x 40 damaged bags)
+
 FUZZ = settings(max_examples=40, deadline=None, derandomize=True,  # reproducible in CI
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 
