@@ -58,6 +58,7 @@ def _closed_loop_odometry(ros_context, steps: int) -> list[bytes]:
     return got
 
 
+@pytest.mark.slow
 def test_same_inputs_give_identical_odometry_bytes(ros_context):
     first = _closed_loop_odometry(ros_context, 400)
     second = _closed_loop_odometry(ros_context, 400)
@@ -66,6 +67,7 @@ def test_same_inputs_give_identical_odometry_bytes(ros_context):
     assert first[0] != first[-1]  # it moved
 
 
+@pytest.mark.slow
 def test_covered_tape_stops_the_vehicle_and_uncovering_resumes(ros_context):
     gap = [0.35, 0.75]  # from 0.35 m after A to just past the first curve's entry
     g = Graph(ros_context, {'vehicle_sim': {**ALONE},
@@ -79,16 +81,21 @@ def test_covered_tape_stops_the_vehicle_and_uncovering_resumes(ros_context):
         speed['v'] = abs(m.twist.twist.linear.x)
     plant.create_subscription(Odometry, '/ssm/vehicle/odom', on_odom, qos.stream())
     try:
-        g.spin_until(lambda: 'lost' in states, 120, 'the controller to report the tape lost')
-        g.spin_until(lambda: speed['v'] < 0.005, 120, 'the vehicle to stop')
+        # the waits are bounded in sim time (asserted below); the wall-clock limits only
+        # catch a hang: one executor runs ~20 steps per wall second at load 19 on 2 cores
+        g.spin_until(lambda: 'lost' in states, 600, 'the controller to report the tape lost')
+        g.spin_until(lambda: speed['v'] < 0.005, 600, 'the vehicle to stop')
         stopped_at = plant.plant.output()
+        # the gap starts 0.35 m after A, seen at most 0.35 m of driving at ~1 m/s; braking
+        # from 1 m/s at brake_mu W_r / m = 0.5 x 4.49 / 1.378 = 1.63 m/s^2 takes 0.61 s
+        assert plant.plant.t_ns < 1_500_000_000, plant.plant.t_ns
         g.spin_for(0.5)
         assert abs(plant.plant.output().x - stopped_at.x) < 1e-3  # it stays put while lost
         assert states[-1] == 'lost'
         result = g['camera'].set_parameters([Parameter('course.tape_gaps', Parameter.Type.DOUBLE_ARRAY, [])])
         assert result[0].successful, result[0].reason
-        g.spin_until(lambda: states[-1] == 'tracking', 60, 'tracking again after uncovering')
-        g.spin_until(lambda: speed['v'] > 0.3, 120, 'the vehicle to drive again')
+        g.spin_until(lambda: states[-1] == 'tracking', 600, 'tracking again after uncovering')
+        g.spin_until(lambda: speed['v'] > 0.3, 600, 'the vehicle to drive again')
     finally:
         g.close()
     assert stopped_at.drive_enabled == 0
