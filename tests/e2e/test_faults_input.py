@@ -27,7 +27,7 @@ from pathlib import Path
 
 import pytest
 
-from graph_runner import ensure_stopped, run_launcher, start_launcher
+from graph_runner import LAUNCHER, ensure_stopped, run_launcher, start_launcher
 from ssm_bag.reader import open_bag
 from ssm_bag.errors import BagTruncatedError
 
@@ -164,7 +164,7 @@ def _limit_file_size():
 @pytest.mark.slow
 def test_write_failure_mid_run_without_privilege_stops_cleanly_and_the_bag_repairs(tmp_path):
     out = tmp_path / 'run'
-    cmd = [sys.executable, '-m', 'ssm_bringup.launcher', '--quiet', '--scenario', 'low_speed',
+    cmd = LAUNCHER + ['--quiet', '--scenario', 'low_speed',
            '--duration', '60', '--out', str(out)]
     res = subprocess.run(cmd, capture_output=True, text=True, timeout=300, env=dict(os.environ),
                          stdin=subprocess.DEVNULL, preexec_fn=_limit_file_size)
