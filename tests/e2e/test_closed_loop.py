@@ -85,6 +85,13 @@ def test_high_speed_runs_three_laps_counted_independently(high_speed):
     # the step after the third pass, 1 ms at ~2 m/s is 2 mm, 4.4e-4 of a lap
     assert 3.0 <= turns[-1] < 3.0 + 0.005, turns[-1]
     assert np.all(np.diff(turns) > 0), 'the front axle went backwards'
+    # finer: it starts and ends on the bottom straight (y = -0.5 m), where progress along
+    # the hand-written oval is x - XL; the end is the step that completes 3 x 4.5416 m, so at
+    # most one 1 ms step at <= 2.2 m/s (2.2 mm) past the start. A plant whose lap is 1 cm
+    # off ends 1 cm early or late.
+    front = high_speed['front']
+    assert XL < front[0, 0] < XR and XL < front[-1, 0] < XR and front[-1, 1] < YC
+    assert 0.0 <= front[-1, 0] - front[0, 0] < 0.0022 + 0.0003, (front[0], front[-1])
 
 
 def test_high_speed_lap_times_lie_between_top_speed_and_the_drift_threshold(high_speed):

@@ -126,6 +126,19 @@ def test_lap_counter_counts_forward_laps_only():
     assert wobble.laps == 0
 
 
+def test_the_nodes_build_the_papers_course_from_their_default_parameters():
+    """The plant's and the camera's course (built from their parameters and YAML defaults,
+    not Course()'s own defaults) is the oval of NOTES.md."""
+    from ssm_camera.core.params import CameraParams
+    from ssm_vehicle_sim.core.params import VehicleSimParams
+    for built in (VehicleSimParams().course.build(), CameraParams().course.build()):
+        assert built.lap_length == pytest.approx(LAP, abs=1e-12)
+        assert (built.left_centre_x, built.right_centre_x, built.centre_y, built.radius) == \
+            pytest.approx((-0.5, 0.2, 0.0, 0.5), abs=1e-12)
+        assert built.pose_at(0.0) == pytest.approx((-0.5, -0.5, 0.0), abs=1e-12)
+        assert built.signed_distance(0.0, 0.0) == pytest.approx(-0.5, abs=1e-12)
+
+
 def test_bad_geometry_is_refused():
     with pytest.raises(CourseError, match='radius > 0'):
         Course(radius=0.0)
