@@ -108,7 +108,7 @@ def test_high_speed_lap_times_lie_between_top_speed_and_the_drift_threshold(high
 
 
 def test_high_speed_front_stays_on_the_course_and_rear_runs_outside(high_speed):
-    t, front, rear = high_speed['t'], high_speed['front'], high_speed['rear']
+    front, rear = high_speed['front'], high_speed['rear']
     front_d = oval_distance(front[:, 0], front[:, 1])
     rear_d = oval_distance(rear[:, 0], rear[:, 1])
     # Fig. 4(a): the front axle stays on the course. The camera sees the tape ahead of it,

@@ -11,7 +11,7 @@ from rclpy.serialization import serialize_message
 import ssm_bag as bag
 from ssm_bag.writer import BagWriter
 from ssm_bag.cdr import stamp_ns
-from ssm_bag.errors import (BagError, BagNotFoundError, BagWriteError, MetadataMissingError,
+from ssm_bag.errors import (BagNotFoundError, BagWriteError, MetadataMissingError,
                               TopicNotFoundError)
 from ssm_common.topics import TOPICS
 from bag_synth import Synth, messages_in, write_synth_bag

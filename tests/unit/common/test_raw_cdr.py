@@ -8,7 +8,6 @@ few trailing bytes of its buffer uninitialised (the payload on the wire has zero
 """
 from __future__ import annotations
 
-import math
 import struct
 
 import numpy as np
