@@ -21,10 +21,12 @@ LAUNCHER = [sys.executable, '-m', 'ssm_bringup.launcher', '--domain', 'env']
 #: own deadlines: SIGTERM at 65 %, SIGKILL at 90 %), then cleans Fast DDS shared memory
 #: (``fastdds shm clean``, a subprocess: 0.19-0.24 s at load 8.4 with
 #: `/usr/bin/time fastdds shm clean`), writes run.json and exits, none of which the budget
-#: bounds. The margin allows ~8x that clean-up for a 2-core machine shared by six engineers
-#: (whole stops measured 1.5-3.7 s at load ~10 by test_faults_signals' printed times). A
-#: test that waits longer than ``STOP_LIMIT_S`` has found a stop that overran its budget.
-STOP_MARGIN_S = 2.0
+#: bounds, and it notices a node's end only at its next poll. Measured whole stops (the
+#: times test_faults_signals prints): 1.5-3.7 s at load ~10, up to 6.8 s at load 21 (the e2e
+#: tier beside two busy processes and other engineers' runs on 2 cores, ~10 runnable tasks
+#: per core). The margin, 4 s, covers that worst case with 1.8 s to spare; the
+#: load-independent check is that no node needed SIGKILL (the tests read run.json).
+STOP_MARGIN_S = 4.0
 STOP_LIMIT_S = STOP_BUDGET_S + STOP_MARGIN_S
 
 

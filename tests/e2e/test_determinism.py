@@ -14,11 +14,17 @@ from mcap.reader import make_reader
 
 from graph_runner import run_launcher
 from ssm_bag.reader import find_mcap
+from ssm_bag.writer import deserialize, typestore
 
 pytestmark = [pytest.mark.e2e, pytest.mark.slow]  # each test starts the whole graph
 
 SIM_S = '1.5'
 UNSTAMPED = ('/ssm/controller/state',)
+#: published as rclpy messages, whose serialiser leaves CDR padding bytes uninitialised: the
+#: five processes and --compose gave the same values with other padding (camera_info's and
+#: the state string's), so these two are compared after re-serialising (zeros in padding);
+#: every other topic is written by the nodes' own CDR writers and compared as recorded
+RCLPY_SERIALISED = ('/ssm/camera/camera_info', '/ssm/controller/state')
 
 
 def _record(out, seed: int, compose: bool = False) -> dict[str, list[tuple[int, bytes]]]:
@@ -28,9 +34,17 @@ def _record(out, seed: int, compose: bool = False) -> dict[str, list[tuple[int, 
     assert res.returncode == 0, res.stderr[-3000:]
     topics: dict[str, list[tuple[int, bytes]]] = {}
     with find_mcap(out / 'bag').open('rb') as f:
-        for _schema, channel, message in make_reader(f).iter_messages(log_time_order=False):
-            topics.setdefault(channel.topic, []).append((message.log_time, bytes(message.data)))
+        for schema, channel, message in make_reader(f).iter_messages(log_time_order=False):
+            data = bytes(message.data)
+            if channel.topic in RCLPY_SERIALISED:
+                data = _canonical(data, schema.name)
+            topics.setdefault(channel.topic, []).append((message.log_time, data))
     return topics
+
+
+def _canonical(data: bytes, typename: str) -> bytes:
+    """The message re-serialised by rosbags, which writes zeros into CDR padding."""
+    return bytes(typestore().serialize_cdr(deserialize(data, typename), typename))
 
 
 @pytest.fixture(scope='module')

@@ -92,8 +92,11 @@ def test_analysis_refuses_the_damaged_bag_naming_the_repair_command(killed_run):
     assert res.returncode == 2, (res.stdout, res.stderr)
     lines = [line for line in res.stderr.splitlines() if line.strip()]
     assert len(lines) == 1, lines
-    # one line in words, without the exception's class name (issue 12, item 8)
+    # one line in words, without the exception's class name (issue 12, item 8), saying what
+    # is wrong with the file: truncated, no metadata, or no summary
     assert lines[0].startswith('error: ') and not re.match(r'error: \w+Error: ', lines[0]), lines[0]
+    assert re.match(r'error: .*(is cut short|has no end magic|has no metadata\.yaml|has no summary)',
+                    lines[0]), lines[0]
     assert f'scripts/bag repair {bag}' in lines[0], lines[0]
     assert not (killed_run['out'] / 'metrics.json').exists()  # no silent partial result
     print(f'analysis refused in {took:.2f} s: {lines[0][:120]}')

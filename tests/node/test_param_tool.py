@@ -69,6 +69,7 @@ def tool(*args: str, wrapper: bool = False) -> subprocess.CompletedProcess:
                           env=dict(os.environ))
 
 
+@pytest.mark.slow  # 10-25 s each at load 19: a node in a subprocess and several tool runs
 def test_list_get_describe_and_dump(remote):
     res = tool('list', f'/{NODE}', wrapper=True)
     assert res.returncode == 0, res.stderr
@@ -82,6 +83,7 @@ def test_list_get_describe_and_dump(remote):
     assert dump[NODE]['ros__parameters']['kp'] == 0.5 and dump[NODE]['ros__parameters']['mode'] == 'fast'
 
 
+@pytest.mark.slow
 def test_set_changes_the_node_and_refusals_say_why(remote):
     res = tool('set', NODE, 'kp', '1')  # YAML 1 for a double parameter means 1.0
     assert res.returncode == 0 and 'Set parameter successful: kp: 1.0' in res.stdout, res.stderr
@@ -104,6 +106,7 @@ def test_a_missing_node_is_named_with_the_nodes_seen(remote):
     assert tool('get', NODE, 'kp', '--wait', '-1').returncode == 2
 
 
+@pytest.mark.slow
 def test_arrays_empty_values_and_namespaced_dump(remote, tmp_path, ros_context):
     # review: [] was sent as a byte array, '' as "undeclare", a dict raised a traceback, a
     # dump of a namespaced node did not apply back to it, and 'a' beside 'a.b' crashed dump
