@@ -10,7 +10,7 @@ from mcap.reader import make_reader
 from graph_runner import run_launcher
 from ssm_bag.reader import find_mcap
 
-pytestmark = pytest.mark.e2e
+pytestmark = [pytest.mark.e2e, pytest.mark.slow]  # starts the whole graph or a recorded run
 
 UNSTAMPED = ('/ssm/controller/state',)  # logged at arrival: a property of the recording
 

@@ -16,7 +16,7 @@ import pytest
 
 from ssm_bag.reader import find_mcap
 
-pytestmark = pytest.mark.e2e
+pytestmark = [pytest.mark.e2e, pytest.mark.slow]  # starts the whole graph or a recorded run
 
 AUTO_LAUNCHER = [sys.executable, '-m', 'ssm_bringup.launcher', '--quiet']  # --domain auto
 

@@ -19,6 +19,8 @@ from graph_runner import ensure_stopped, start_launcher, stop
 from ssm_bag.writer import deserialize
 from ssm_view.node import VIEW_TOPICS
 
+pytestmark = [pytest.mark.e2e, pytest.mark.slow]  # records or plays a run of the whole graph
+
 SUBPROTOCOLS = ['foxglove.sdk.v1', 'foxglove.websocket.v1']
 
 

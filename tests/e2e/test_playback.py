@@ -24,6 +24,8 @@ from ssm_bag import open_bag
 from ssm_common import raw_cdr
 from ssm_common.msg_class import message_class
 
+pytestmark = [pytest.mark.e2e, pytest.mark.slow]  # records or plays a run of the whole graph
+
 PLAY = [sys.executable, '-m', 'ssm_playback.play']
 REPLAY = [sys.executable, '-m', 'ssm_playback.replay_cli']
 

@@ -15,7 +15,7 @@ import pytest
 
 from graph_runner import run_launcher
 
-pytestmark = pytest.mark.e2e
+pytestmark = [pytest.mark.e2e, pytest.mark.slow]  # starts the whole graph or a recorded run
 
 BUSY = [sys.executable, '-c', 'while True: pass']
 

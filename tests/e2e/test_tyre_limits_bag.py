@@ -9,7 +9,7 @@ import pytest
 from graph_runner import run_launcher
 from ssm_bag import named_scalars, open_bag
 
-pytestmark = pytest.mark.e2e
+pytestmark = [pytest.mark.e2e, pytest.mark.slow]  # records runs of the whole graph
 
 M_G = 1.378 * 9.80665
 
