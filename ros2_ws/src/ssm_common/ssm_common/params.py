@@ -14,6 +14,7 @@ field ``mu_s`` is the parameter ``tyre.mu_s``. This module imports no rclpy.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import typing
 from dataclasses import MISSING, dataclass, field, fields, is_dataclass
@@ -71,9 +72,15 @@ class FlatParam:
     spec: ParamSpec
 
 
+@functools.lru_cache(maxsize=None)
+def _type_hints(cls: type) -> dict[str, Any]:
+    """``typing.get_type_hints`` of a parameter class, once per class (it compiles every
+    annotation string each call: 1 ms per class, most of a scenario check before)."""
+    return typing.get_type_hints(cls)
+
+
 def _field_type(cls: type, f: dataclasses.Field) -> Any:
-    hints = typing.get_type_hints(cls)
-    return hints[f.name]
+    return _type_hints(cls)[f.name]
 
 
 def iter_params(cls: type, prefix: str = '') -> Iterator[FlatParam]:

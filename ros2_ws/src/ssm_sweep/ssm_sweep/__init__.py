@@ -1,0 +1,1 @@
+"""Design-space sweeps of ssm-sim (see docs/SWEEPS.md)."""
