@@ -8,6 +8,7 @@ SIGINT / SIGTERM, every finished point kept (``--resume`` runs the rest).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import sys
@@ -109,24 +110,26 @@ def main(argv: list[str] | None = None) -> int:
     except SpecError as exc:
         print(f'error: {exc}', file=sys.stderr)
         return EXIT_BAD_INPUT
-    out.mkdir(parents=True, exist_ok=True)
     todo = [p for p in sweep.points if not engine.is_done(out, p)]
     mode = 'graph' if args.graph else 'headless'
-    engine_doc: dict = {'kind': 'cluster' if args.scheduler else 'local',
-                        'address': args.scheduler, 'workers': []}
+    client = cluster = None
+    if todo:
+        try:
+            client, cluster = engine.connect(args.scheduler, args.workers)
+        except EngineError as exc:
+            print(f'error: {exc}', file=sys.stderr)
+            return EXIT_BAD_INPUT
+    out.mkdir(parents=True, exist_ok=True)
+    info = engine.describe(client, cluster) if client else None
+    engine_doc = dataclasses.asdict(info) if info else {
+        'kind': 'cluster' if args.scheduler else 'local', 'address': args.scheduler, 'workers': []}
     _write(out, sweep, engine_doc, complete=False, wall_s=0.0, mode=mode)
     progress = Progress(sys.stderr, args.quiet, len(sweep.points) - len(todo))
     outcome = None
     if todo:
-        try:
-            outcome = engine.run_points(todo, sweep.stability, out, workers=args.workers,
-                                        scheduler=args.scheduler, graph=args.graph,
-                                        on_progress=progress)
-        except EngineError as exc:
-            print(f'error: {exc}', file=sys.stderr)
-            return EXIT_BAD_INPUT
-        engine_doc = {'kind': outcome.engine.kind, 'address': outcome.engine.address,
-                      'workers': outcome.engine.workers, 'threads': outcome.engine.threads}
+        outcome = engine.run_points(todo, sweep.stability, out, client=client, cluster=cluster,
+                                    graph=args.graph, on_progress=progress)
+        engine_doc = dataclasses.asdict(outcome.engine)
     rows = outputs.load_results(out, sweep)
     complete = len(rows) == len(sweep.points)
     _write(out, sweep, engine_doc, complete=complete,

@@ -16,6 +16,7 @@ from __future__ import annotations
 import json
 import os
 import signal
+import socket
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -23,7 +24,6 @@ from typing import Any, Callable
 
 from ssm_sweep.criterion import Stability
 from ssm_sweep.errors import EngineError
-from ssm_sweep.point import run_graph_point, run_point
 from ssm_sweep.spec import Point, scenario_yaml
 
 CONNECT_TIMEOUT_S = 5.0
@@ -34,6 +34,7 @@ GRAPH_DOMAIN_FIRST, GRAPH_DOMAINS = 30, 72
 
 def headless_task(resolved: dict[str, Any], stability: Stability) -> dict[str, Any]:
     """A point as a Dask task: ``run_point`` plus which worker ran it."""
+    from ssm_sweep.point import run_point
     result = run_point(resolved, stability)
     result['timing']['worker'] = _worker_name()
     return result
@@ -42,6 +43,7 @@ def headless_task(resolved: dict[str, Any], stability: Stability) -> dict[str, A
 def graph_task(resolved: dict[str, Any], stability: Stability, out_dir: str,
                domain_id: int) -> dict[str, Any]:
     """A ``--graph`` point as a Dask task."""
+    from ssm_sweep.point import run_graph_point
     result = run_graph_point(resolved, stability, out_dir, domain_id)
     result['timing']['worker'] = _worker_name()
     return result
@@ -97,8 +99,25 @@ class Outcome:
     engine: EngineInfo
 
 
+def probe(scheduler: str) -> None:
+    """Fail fast (``EngineError``) when nothing listens at a ``tcp://HOST:PORT`` address:
+    Dask's own connect retries for twice its timeout and more."""
+    host, _, port = scheduler.removeprefix('tcp://').rpartition(':')
+    if not scheduler.startswith('tcp://') or not port.isdigit():
+        if '://' in scheduler:
+            return  # another transport (tls://, ucx://): left to Dask
+        raise EngineError(f'--scheduler {scheduler!r}: expected tcp://HOST:PORT')
+    try:
+        socket.create_connection((host.strip('[]'), int(port)), timeout=CONNECT_TIMEOUT_S).close()
+    except OSError as exc:
+        raise EngineError(f'Dask scheduler {scheduler} is unreachable ({exc.strerror or exc}); '
+                          f'start it with `dask scheduler` and check the address') from exc
+
+
 def connect(scheduler: str | None, workers: int):
     """A Dask client (and the cluster it owns, or None), ``EngineError`` if unreachable."""
+    if scheduler:
+        probe(scheduler)   # before importing Dask (seconds on a loaded machine)
     import dask
     from distributed import Client, LocalCluster
     dask.config.set({'distributed.worker.daemon': False,
@@ -124,17 +143,21 @@ def connect(scheduler: str | None, workers: int):
     return Client(cluster), cluster
 
 
-def run_points(points: list[Point], stability: Stability, out: Path, *, workers: int,
-               scheduler: str | None, graph: bool,
-               on_progress: Callable[[int, int, int], None]) -> Outcome:
-    """Run ``points`` (the missing ones) and write each as it finishes."""
+def describe(client, cluster) -> EngineInfo:
+    """Kind, address, workers and threads of a connection (for sweep.json)."""
+    info = client.scheduler_info()
+    return EngineInfo('cluster' if cluster is None else 'local', str(client.scheduler.address),
+                      sorted(info.get('workers', {})),
+                      sum(w.get('nthreads', 0) for w in info.get('workers', {}).values()))
+
+
+def run_points(points: list[Point], stability: Stability, out: Path, *, client, cluster,
+               graph: bool, on_progress: Callable[[int, int, int], None]) -> Outcome:
+    """Run ``points`` (the missing ones) on a connection from ``connect``, write each as it
+    finishes; closes the connection (and the cluster it owns) at the end."""
     from distributed import as_completed
     t0 = time.perf_counter()
-    client, cluster = connect(scheduler, workers)
-    info = client.scheduler_info()
-    engine = EngineInfo('cluster' if scheduler else 'local', str(client.scheduler.address),
-                        sorted(info.get('workers', {})),
-                        sum(w.get('nthreads', 0) for w in info.get('workers', {}).values()))
+    engine = describe(client, cluster)
     done = failed = 0
     interrupted = False
     old_term = signal.signal(signal.SIGTERM, _raise_interrupt)

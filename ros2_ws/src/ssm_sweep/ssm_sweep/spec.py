@@ -269,7 +269,8 @@ class Resolver:
 def _expand(scenario: str, length: dict[str, Any], seeds: list[int], fixed: dict[str, Any],
             axes: list[list[str]], axis_values: list[list[tuple]]) -> list[Point]:
     resolver = Resolver(scenario)
-    points = []
+    points: list[Point] = []
+    seen: dict[str, Point] = {}
     for combo in itertools.product(*axis_values):
         values = {k: v for axis, vals in zip(axes, combo) for k, v in zip(axis, vals)}
         over = keys.overrides_for({**fixed, **values}, resolver.base)
@@ -278,10 +279,18 @@ def _expand(scenario: str, length: dict[str, Any], seeds: list[int], fixed: dict
             try:
                 resolved = resolver.resolve(over, seed)
             except scn.ScenarioError as exc:
-                shown = ', '.join(f'{k}={v}' for k, v in values.items())
-                raise SpecError(f'point {shown}: {exc}') from exc
-            points.append(Point(len(points), values, seed, resolved, point_id(resolved, seed)))
+                raise SpecError(f'point {_shown(values)}: {exc}') from exc
+            pid = point_id(resolved, seed)
+            if pid in seen:
+                raise SpecError(f'points {_shown(seen[pid].values)} and {_shown(values)} (seed '
+                                f'{seed}) resolve to the same parameters; remove the repeat')
+            seen[pid] = Point(len(points), values, seed, resolved, pid)
+            points.append(seen[pid])
     return points
+
+
+def _shown(values: dict[str, Any]) -> str:
+    return ', '.join(f'{k}={v}' for k, v in values.items())
 
 
 def scenario_yaml(resolved: dict[str, Any]) -> str:
