@@ -36,6 +36,7 @@ FIGURES = {
     'playback': ('lockstep_rtf', 'lockstep_missing', 'lockstep_bytes_identical', 'rate1_wall_s',
                  'rate2_wall_s', 'rate2_over_rate1'),
     'foxglove': ('rtf_without', 'rtf_with', 'rtf_ratio', 'client_messages'),
+    'sweep': ('one_worker_rtf', 'throughput_1', 'throughput_w', 'scaling', 'overhead_pct'),
 }
 #: analysis figures that need the pre-issue-17 commit (absent in a clone without it)
 AGAINST_REF = ('ref_wall_s', 'ref_cpu_s', 'ref_data_cpu_s', 'speedup_wall', 'speedup_cpu',

@@ -17,6 +17,7 @@
   <exec_depend>ssm_analysis</exec_depend>
   <exec_depend>ssm_bringup</exec_depend>
   <exec_depend>ssm_playback</exec_depend>
+  <exec_depend>ssm_sweep</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>

@@ -25,7 +25,9 @@ Sections (each figure is the median of ``--repeat`` runs, with min and max):
   size, the analysis against the code of ``--ref`` on the same bag (``--analysis-bag``, else
   the ``record`` section's bag), and ``./scripts/run`` from command to summary;
 * ``playback``, ``foxglove``: ``scripts/bag play`` of a recorded run and the live view's
-  cost to the lockstep graph (``ssm_bench.playback``).
+  cost to the lockstep graph (``ssm_bench.playback``);
+* ``sweep``: ``scripts/sweep``'s engine (``ssm_bench.sweep``): one worker's real-time factor,
+  W workers' throughput against W x one worker, Dask's per-point overhead.
 
 Targets are reported (PASS / FAIL column, on the median; counts that must be zero on the
 worst repetition), never asserted; exit code 0 unless a run could
@@ -46,6 +48,7 @@ from pathlib import Path
 from ssm_bench import floor as bench_floor, graph_run as bench_graph, parts as bench_parts
 from ssm_bench import pipeline
 from ssm_bench import playback as bench_playback
+from ssm_bench import sweep as bench_sweep
 
 #: (section, figure) -> (comparison, threshold, text)
 TARGETS = {
@@ -69,6 +72,9 @@ TARGETS = {
     ('playback', 'lockstep_missing'): ('==', 0, 'the subscriber misses nothing'),
     ('playback', 'rate2_over_rate1'): ('<', 0.55, '--rate 2 halves the wall time'),
     ('foxglove', 'rtf_ratio'): ('>=', 0.9, 'lockstep RTF with --foxglove and a client within 10 %'),
+    ('sweep', 'one_worker_rtf'): ('>=', 4.0, 'one sweep worker >= 4x real time'),
+    ('sweep', 'scaling'): ('>=', 0.85, 'W workers >= 0.85 x W x one worker'),
+    ('sweep', 'overhead_pct'): ('<', 5.0, 'Dask overhead < 5 % of a point'),
 }
 #: figures where a larger value is better (for the --compare wording)
 HIGHER_IS_BETTER = ('rtf', 'rtf_cpu', 'camera_rate_hz', 'recorder_msgs_per_s', 'recorder_mb_per_s',
@@ -76,7 +82,7 @@ HIGHER_IS_BETTER = ('rtf', 'rtf_cpu', 'camera_rate_hz', 'recorder_msgs_per_s', '
                     'speedup_data_cpu', 'lockstep_rtf', 'rtf_with', 'rtf_without')
 MOVE = 0.10
 SECTIONS = ('lockstep', 'compose', 'realtime', 'components', 'headless', 'floor', 'record',
-            'analysis', 'e2e', 'playback', 'foxglove')
+            'analysis', 'e2e', 'playback', 'foxglove', 'sweep')
 
 
 def machine() -> dict:
@@ -180,6 +186,10 @@ def parse_args(argv):
                     help='scenario of every graph run, as for scripts/run (default high_speed)')
     ap.add_argument('--seed', type=int, default=1,
                     help='seed of every random source in every run (default 1)')
+    ap.add_argument('--sweep-points', type=int, default=8,
+                    help='points of each sweep of the sweep section (default 8)')
+    ap.add_argument('--sweep-workers', type=int,
+                    help='workers of the sweep section\'s parallel sweep (default: one per core)')
     ap.add_argument('--short', action='store_true', help='CI form: 2 s sim, 1 repetition')
     ap.add_argument('--out', help='output folder (default runs/bench-<timestamp>/)')
     ap.add_argument('--json', help='where to write bench.json (default OUT/bench.json)')
@@ -211,6 +221,7 @@ def parse_args(argv):
         ap.error(f'--repeat must be >= 1 and --duration > 0 (got {args.repeat}, {args.duration})')
     if args.short:
         args.repeat, args.duration = 1, min(args.duration, 2.0)
+        args.sweep_points = min(args.sweep_points, 4)
         args.realtime_duration = min(args.realtime_duration or 2.0, 2.0)
     return args
 
@@ -256,6 +267,11 @@ def run(args) -> dict:
         if 'headless' in sections:
             samples['headless'].append(bench_parts.headless_figures(args.scenario, args.duration, args.seed))
             _log(f'headless {i + 1}/{args.repeat}: {samples["headless"][-1]}')
+        if 'sweep' in sections:
+            samples['sweep'].append(bench_sweep.sweep_figures(args.scenario, args.duration, args.seed,
+                                                              points=args.sweep_points,
+                                                              workers=args.sweep_workers))
+            _log(f'sweep {i + 1}/{args.repeat}: {samples["sweep"][-1]}')
         if 'floor' in sections:
             try:
                 samples['floor'].append(bench_floor.floor_figures(int(round(args.duration * 1000))))

@@ -27,6 +27,8 @@ from ssm_sweep.errors import EngineError
 from ssm_sweep.spec import Point, scenario_yaml
 
 CONNECT_TIMEOUT_S = 5.0
+#: longest time between two progress calls while points run [s]
+HEARTBEAT_S = 2.0
 #: first ROS domain of --graph points, and how many they cycle through (as tests/conftest.py:
 #: 30..101 keep clear of 0 and of Fast DDS ports in Linux's ephemeral range)
 GRAPH_DOMAIN_FIRST, GRAPH_DOMAINS = 30, 72
@@ -95,7 +97,7 @@ class Outcome:
     done: int
     failed: int
     interrupted: bool
-    wall_s: float
+    wall_s: float                   # first submit to last result [s]
     engine: EngineInfo
 
 
@@ -137,10 +139,18 @@ def connect(scheduler: str | None, workers: int):
                 client.close()
                 raise EngineError(f'Dask scheduler {scheduler} has no workers; start some with '
                                   f'`dask worker {scheduler}`') from exc
+        client.run(warm_up)
         return client, None
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                            dashboard_address=None, silence_logs=50)
-    return Client(cluster), cluster
+    client = Client(cluster)
+    client.run(warm_up)
+    return client, cluster
+
+
+def warm_up() -> None:
+    """Import the point's code on a worker (1-2 s) before the first point is timed."""
+    import ssm_sweep.point  # noqa: F401
 
 
 def describe(client, cluster) -> EngineInfo:
@@ -155,7 +165,7 @@ def run_points(points: list[Point], stability: Stability, out: Path, *, client, 
                graph: bool, on_progress: Callable[[int, int, int], None]) -> Outcome:
     """Run ``points`` (the missing ones) on a connection from ``connect``, write each as it
     finishes; closes the connection (and the cluster it owns) at the end."""
-    from distributed import as_completed
+    from distributed import wait
     t0 = time.perf_counter()
     engine = describe(client, cluster)
     done = failed = 0
@@ -173,18 +183,27 @@ def run_points(points: list[Point], stability: Stability, out: Path, *, client, 
                                     pure=False)
             futures[fut] = p
         on_progress(done, failed, len(points))
-        for fut in as_completed(list(futures)):
-            p = futures[fut]
+        pending = set(futures)
+        while pending:
             try:
-                result = fut.result()
-            except Exception as exc:  # noqa: BLE001 - KilledWorker and the like: the point failed
-                result = {'status': 'error', 'stable': False,
-                          'message': f'{type(exc).__name__}: {exc}'[:500], 'timing': {}}
-            write_point(out, p, result)
-            done += 1
-            failed += result['status'] == 'error'
-            on_progress(done, failed, len(points))
+                finished, pending = wait(pending, timeout=HEARTBEAT_S, return_when='FIRST_COMPLETED')
+            except TimeoutError:
+                on_progress(done, failed, len(points))   # nothing new: the line still moves
+                continue
+            for fut in sorted(finished, key=lambda f: futures[f].index):
+                p = futures[fut]
+                try:
+                    result = fut.result()
+                except Exception as exc:  # noqa: BLE001 - KilledWorker and the like: the point failed
+                    result = {'status': 'error', 'stable': False,
+                              'message': f'{type(exc).__name__}: {exc}'[:500], 'timing': {}}
+                write_point(out, p, result)
+                done += 1
+                failed += result['status'] == 'error'
+                on_progress(done, failed, len(points))
+        wall = time.perf_counter() - t0
     except KeyboardInterrupt:
+        wall = time.perf_counter() - t0
         interrupted = True
         client.cancel(list(futures), force=True)
     finally:
@@ -192,7 +211,7 @@ def run_points(points: list[Point], stability: Stability, out: Path, *, client, 
         client.close(timeout=10)
         if cluster is not None:
             cluster.close(timeout=10)
-    return Outcome(done, failed, interrupted, time.perf_counter() - t0, engine)
+    return Outcome(done, failed, interrupted, wall, engine)
 
 
 _SIGNAL = [0]
