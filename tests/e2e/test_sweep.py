@@ -200,3 +200,17 @@ def test_a_bad_spec_is_one_line_and_exit_2(tmp_path):
     assert r.returncode == 2
     assert r.stderr.count('\n') == 1 and "did you mean 'controller.steer_ratio'" in r.stderr
     assert not (tmp_path / 'sweep').exists()
+
+
+def test_a_graph_point_gives_the_headless_row(spec_file, local, tmp_path):
+    """--graph: the five-process graph with a bag, evaluated from the bag, in its own domain;
+    a point that runs to its end gives the headless run's row byte for byte."""
+    one = tmp_path / 'one.yaml'
+    one.write_text(SPEC.replace('[-2.0, -0.5]', '[-2.0]').replace('[2.0, 3.0]', '[2.0]'))
+    r = _sweep(one, tmp_path / 'sweep', '--graph', '--workers', '1')
+    assert r.returncode == 0, r.stderr
+    rows = (tmp_path / 'sweep' / 'results.csv').read_text().splitlines()
+    assert len(rows) == 2 and ',stable,true,' in rows[1]
+    assert rows[1] in (local / 'results.csv').read_text().splitlines()
+    point = tmp_path / 'sweep' / 'points' / rows[1].split(',')[0]
+    assert (point / 'run' / 'bag' / 'metadata.yaml').is_file()

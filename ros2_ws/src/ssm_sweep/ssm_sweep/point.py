@@ -150,12 +150,19 @@ def run_graph_point(resolved: dict[str, Any], stability: Stability, out_dir: str
         js = joint_states(open_bag(bag))
         arm = np.interp(run.odom.t_ns, js.t_ns, js.position['camera_arm'])
         steer = np.interp(run.odom.t_ns, js.t_ns, js.position['rear_steer'])
-        lost = run.log is not None and bool(np.nanmax(run.log.get('tape_lost', np.zeros(1))) > 0)
-        ended = 'lost_tape' if lost else ('diverged' if proc.returncode == 1 and
-                                          'diverged' in proc.stderr.lower() else None)
+        ended, message = None, ''
+        if run.log is not None and 'tape_lost' in run.log and np.nanmax(run.log['tape_lost']) > 0:
+            t_lost = run.log['t_ns'][np.flatnonzero(run.log['tape_lost'] > 0)[0]] / 1e9
+            ended, message = 'lost_tape', f'tape lost at t = {t_lost:.3f} s (controller log)'
+        elif proc.returncode != 0:
+            last = proc.stderr.strip().splitlines()[-1:] or ['']
+            ended = 'diverged' if 'diverged' in proc.stderr.lower() else None
+            message = f'graph exit {proc.returncode}: {last[0]}'
+            if ended is None:
+                raise RuntimeError(message)
         result = evaluate(run, stability, arm=arm, steer=steer,
                           look_ahead=resolved['controller'].look_ahead, ended=ended,
-                          message='' if ended is None else proc.stderr.strip()[-300:])
+                          message=message)
     except Exception as exc:  # noqa: BLE001 - a point's failure is its result
         result = {'status': 'error', 'stable': False, 'message': f'{type(exc).__name__}: {exc}'}
     result = {k: finite_or_none(v) for k, v in result.items()}
