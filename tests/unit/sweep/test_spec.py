@@ -39,9 +39,11 @@ def test_together_zips_its_lists_into_one_axis():
     assert s.points[1].resolved['vehicle_sim'].motor.drive_duty == 1.0
 
 
-def test_shared_arm_length_sets_camera_and_controller():
-    p = spec(grid={'arm_length': [0.3]}).points[0]
+def test_a_shared_fact_by_its_own_name_sets_every_node_that_holds_it():
+    p = spec(grid={'look_ahead': [0.3]}).points[0]
     assert p.resolved['camera'].look_ahead == 0.3 and p.resolved['controller'].look_ahead == 0.3
+    p = spec(grid={'vehicle.l_f': [0.08]}).points[0]
+    assert p.resolved['vehicle_sim'].vehicle.l_f == 0.08 and p.resolved['mocap'].vehicle.l_f == 0.08
 
 
 def test_top_speed_sets_no_load_speed_from_the_motor_formula():
@@ -66,8 +68,9 @@ def test_top_speed_sets_no_load_speed_from_the_motor_formula():
     ({'grid': {'vehicle_sim.sim.control_latency_steps': [1.5]}}, ['1.5 is not a whole number']),
     ({'grid': {'controller.kp': [1.0]}, 'together': [{'controller.kp': [1.0]}]},
      ['sets controller.kp, already set by controller.kp']),
-    ({'grid': {'arm_length': [0.3]}, 'set': {'camera.look_ahead': 0.3}},
-     ['sets camera.look_ahead, already set by arm_length']),
+    ({'grid': {'look_ahead': [0.3]}, 'set': {'look_ahead': 0.3}},
+     ['sets /**.look_ahead, already set by look_ahead']),
+    ({'grid': {'camera.look_ahead': [0.3]}}, ["unknown parameter 'camera.look_ahead'"]),
     ({'together': [{'controller.kp': [1.0, 2.0], 'controller.kd': [0.0]}]},
      ['the lists must have one length', 'controller.kp: 2, controller.kd: 1']),
     ({'grid': {'controller.kp': [1.0, 2.0]}, 'max_points': 1}, ['2 points exceed max_points = 1',
@@ -102,19 +105,31 @@ def test_laps_must_leave_a_lap_for_the_criterion():
 
 
 def test_point_id_is_a_hash_of_the_resolved_parameters_and_seed():
-    a = spec(grid={'arm_length': [0.3, 0.4]}, seeds=[1, 2]).points
+    a = spec(grid={'top_speed': [3.0, 4.0]}, seeds=[1, 2]).points
     # the same physics written with the node parameters: the same ids
-    b = spec(together=[{'camera.look_ahead': [0.3, 0.4], 'controller.look_ahead': [0.3, 0.4]}],
-             seeds=[1, 2]).points
+    b = spec(together=[{'vehicle_sim.motor.no_load_speed': [p.resolved['vehicle_sim'].motor.no_load_speed
+                                                             for p in a[::2]],
+                        'vehicle_sim.initial.speed': [3.0, 4.0]}], seeds=[1, 2]).points
     assert [p.id for p in a] == [p.id for p in b]
     assert len({p.id for p in a}) == 4 and all(len(p.id) == 12 for p in a)
     # any other resolved value (here the length of the run) changes it
-    c = parse({'scenario': 'high_speed', 'duration': 2.0, 'grid': {'arm_length': [0.3, 0.4]},
+    c = parse({'scenario': 'high_speed', 'duration': 2.0, 'grid': {'top_speed': [3.0, 4.0]},
                'seeds': [1, 2]}).points
     assert not {p.id for p in a} & {p.id for p in c}
 
 
+def test_params_yaml_is_a_scenario_that_resolves_to_the_same_point(tmp_path):
+    from ssm_sweep.spec import point_id, scenario_yaml
+    p = spec(grid={'look_ahead': [0.3]}, set={'controller.steer_ratio': -2.5}, seeds=[4]).points[0]
+    f = tmp_path / 'params.yaml'
+    f.write_text(scenario_yaml(p.resolved))
+    again = parse({'scenario': str(f), 'duration': 1.0, 'seeds': [4],
+                   'grid': {'controller.kp': [1.0]}}).points[0]
+    assert point_id(again.resolved, 4) == p.id
+
+
 def test_key_lookup_knows_node_parameters_and_shared_facts():
     assert keys.lookup('controller.steer_ratio').range_text() == '[-4, 0]'
-    assert keys.lookup('arm_length').targets == (('camera', 'look_ahead'), ('controller', 'look_ahead'))
+    assert keys.lookup('look_ahead').targets == (('/**', 'look_ahead'),)
+    assert keys.lookup('look_ahead').range_text() == '[0.05, 2] m'
     assert keys.lookup('vehicle_sim.sim.control_latency_steps').integer

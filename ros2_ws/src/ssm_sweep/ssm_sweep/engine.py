@@ -120,8 +120,12 @@ def connect(scheduler: str | None, workers: int):
     """A Dask client (and the cluster it owns, or None), ``EngineError`` if unreachable."""
     if scheduler:
         probe(scheduler)   # before importing Dask (seconds on a loaded machine)
+    import warnings
+
     import dask
     from distributed import Client, LocalCluster
+    # the scheduler's HTTP server moves to a free port by itself; no need to say so
+    warnings.filterwarnings('ignore', message='Port .* is already in use')
     dask.config.set({'distributed.worker.daemon': False,
                      'distributed.comm.timeouts.connect': f'{CONNECT_TIMEOUT_S:g}s',
                      'distributed.scheduler.allowed-failures': 3})

@@ -5,18 +5,15 @@ that the names stay those of ``./scripts/run --param``:
 
 * ``NODE.PARAM`` (``controller.steer_ratio``, ``vehicle_sim.motor.no_load_speed``): one
   parameter of one node of the graph, with that parameter's declared range;
-* a *shared fact* (``SHARED``): one physical quantity that several nodes hold a copy of.
-  ``arm_length`` is the arm length L, which the camera (``camera.look_ahead``, where its
-  optical axis meets the floor) and the controller (``controller.look_ahead``, the geometry
-  it converts pixels to bearings with) must agree on; it sets both;
+* a *shared fact*'s own name, without a node (``look_ahead``, the arm length L that camera
+  and controller both hold; ``camera_height``, ``vehicle.l_f``, ``course.radius``; see
+  ``ssm_common.facts``): set once under ``/**`` for every node that declares it;
 * a *derived* key (``DERIVED``): ``top_speed`` [m/s] is the motor's no-load ground speed at
   full duty, V = N_f 2 pi r_tire / (60 n_d) (``VehicleSimParams.top_speed``), so it sets
   ``vehicle_sim.motor.no_load_speed`` = 60 n_d V / (2 pi r_tire) and starts the car at that
   speed (``vehicle_sim.initial.speed`` = V): the only way past the stock motor's 2.2 m/s.
 
-When the graph itself gains shared names (one parameter reachable without node prefix),
-``SHARED`` shrinks to pass-through entries: the rest of the package calls only ``lookup``
-and ``overrides_for``.
+The rest of the package calls only ``lookup`` and ``overrides_for``.
 """
 from __future__ import annotations
 
@@ -36,7 +33,7 @@ class Key:
     """One spec key: what it is called, its unit and range, and the node parameters it sets.
 
     Attributes:
-        name: the name in the spec (``controller.steer_ratio``, ``arm_length``).
+        name: the name in the spec (``controller.steer_ratio``, ``look_ahead``).
         unit: SI unit (``-`` dimensionless). low, high: inclusive range (None: unbounded).
         integer: the value must be a whole number.
         targets: ``(node, dotted parameter)`` pairs it writes.
@@ -74,22 +71,22 @@ class Key:
         return value
 
 
-#: shared facts: spec name -> the node parameters holding a copy of it
-SHARED: dict[str, tuple[str, ...]] = {
-    'arm_length': ('camera.look_ahead', 'controller.look_ahead'),
-}
 #: derived keys: spec name -> (unit, low, high, the node parameters it writes)
 DERIVED: dict[str, tuple[str, float, float, tuple[str, ...]]] = {
     'top_speed': ('m/s', 0.1, 20.0, ('vehicle_sim.motor.no_load_speed', 'vehicle_sim.initial.speed')),
 }
 
 
-def _node_params() -> dict[str, FlatParam]:
-    """``NODE.PARAM`` -> FlatParam for every numeric parameter of every graph node."""
+def _node_params() -> dict[str, tuple[str, FlatParam]]:
+    """Spec name -> (node or ``/**``, FlatParam) for every parameter of every graph node:
+    ``NODE.PARAM``, or the bare name of a shared fact."""
     out = {}
     for spec in graph_desc.select(graph_desc.load_graph(), ['record']):
         for p in iter_params(scn.params_class(spec)):
-            out[f'{spec.name}.{p.name}'] = p
+            if p.spec.shared:
+                out[p.name] = (scn.WILDCARD, p)
+            else:
+                out[f'{spec.name}.{p.name}'] = (spec.name, p)
     return out
 
 
@@ -100,18 +97,10 @@ def known() -> dict[str, Key]:
     """Every key a spec may use, by name."""
     if _CACHE:
         return _CACHE
-    flat = _node_params()
-    for name, p in flat.items():
+    for name, (node, p) in _node_params().items():
         if p.type in (int, float):
             _CACHE[name] = Key(name, p.spec.unit, p.spec.low, p.spec.high, p.type is int,
-                               (tuple(name.split('.', 1)),))  # type: ignore[arg-type]
-    for name, targets in SHARED.items():
-        keys = [_CACHE[t] for t in targets]
-        lows = [k.low for k in keys if k.low is not None]
-        highs = [k.high for k in keys if k.high is not None]
-        _CACHE[name] = Key(name, keys[0].unit, max(lows) if lows else None,
-                           min(highs) if highs else None, keys[0].integer,
-                           tuple(k.targets[0] for k in keys))
+                               ((node, p.name),))
     for name, (unit, low, high, targets) in DERIVED.items():
         _CACHE[name] = Key(name, unit, low, high, False,
                            tuple(tuple(t.split('.', 1)) for t in targets),  # type: ignore[misc]
@@ -127,11 +116,12 @@ def lookup(name: str) -> Key:
     close = difflib.get_close_matches(name, sorted(keys), n=2, cutoff=0.6)
     hint = f' (did you mean {" or ".join(repr(c) for c in close)}?)' if close else ''
     raise SpecError(f'unknown parameter {name!r}{hint}; keys are NODE.PARAM as for --param '
-                    f'(e.g. controller.steer_ratio) or one of {", ".join(list(SHARED) + list(DERIVED))}')
+                    f'(e.g. controller.steer_ratio), a shared fact\'s own name (e.g. look_ahead) '
+                    f'or {", ".join(DERIVED)}')
 
 
 def overrides_for(values: Mapping[str, Any], base: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
-    """``{node: {param: value}}`` for a point's ``{spec key: value}``.
+    """``{node or /**: {param: value}}`` for a point's ``{spec key: value}``.
 
     ``base`` is the scenario's resolved ``{node: params}`` without the point; a derived key
     reads the geometry it needs from the point's own values first, then from ``base``.

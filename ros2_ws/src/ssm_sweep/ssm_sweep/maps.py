@@ -5,7 +5,7 @@
   stable/unstable boundary (the 0.5 contour of "every seed of the cell is stable");
 * one varying axis: ``line.png``, that quantity against the axis with the threshold;
 * a speed axis among two: ``critical_speed.png``, the highest stable speed against the other
-  axis (and, for ``arm_length``, against L / wheelbase on a second scale).
+  axis (and, for ``look_ahead``, the arm length L, against L / wheelbase on a second scale).
 
 A together group is drawn along its first key. Several seeds: a cell is stable when every
 seed is; its colour is the worst seed's error. More than two varying axes: no map.
@@ -146,7 +146,7 @@ def _critical(spec: SweepSpec, cells: dict, axes: list[int], speed_axis: int, ou
     ax.axhline(top, color='0.6', ls=':', lw=1, label='top of the swept range')
     ax.set_xlabel(_label(spec, other))
     ax.set_ylabel('critical ' + _label(spec, speed_axis))
-    if spec.axes[other][0] == 'arm_length' and wheelbase:
+    if spec.axes[other][0] == 'look_ahead' and wheelbase:
         sec = ax.secondary_xaxis('top', functions=(lambda x: x / wheelbase, lambda r: r * wheelbase))
         sec.set_xlabel('L / wheelbase [-]')
     _legend(ax)

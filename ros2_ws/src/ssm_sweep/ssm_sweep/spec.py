@@ -253,17 +253,19 @@ class Resolver:
         except scn.ScenarioError as exc:
             raise SpecError(f'scenario: {exc}') from exc
         self.wiring = graph_desc.plant_wiring(self.nodes)
+        self.defaults = scn.node_defaults(self.nodes)
         self.seeded = [n.name for n in self.nodes
                        if 'seed' in {p.name for p in iter_params(scn.params_class(n))}]
         self.base = self.resolve({}, None)
 
     def resolve(self, overrides: dict[str, dict[str, Any]], seed: int | None) -> dict[str, Any]:
-        o = {n.name: dict(overrides.get(n.name, {})) for n in self.nodes}
+        """``{node: params}`` for ``{node or /**: {param: value}}`` overrides and a seed."""
+        o = {name: dict(overrides.get(name, {})) for name in [n.name for n in self.nodes] + [scn.WILDCARD]}
         if seed is not None:
             for name in self.seeded:
                 o[name]['seed'] = seed
         o[graph_desc.PLANT].update(self.wiring)
-        return scn.check(self.scenario, self.nodes, o)
+        return scn.check(self.scenario, self.nodes, o, self.defaults)
 
 
 def _expand(scenario: str, length: dict[str, Any], seeds: list[int], fixed: dict[str, Any],
@@ -289,18 +291,30 @@ def _expand(scenario: str, length: dict[str, Any], seeds: list[int], fixed: dict
     return points
 
 
+def resolved_params(resolved: dict[str, Any]):
+    """Every FlatParam of every node's parameter class in ``resolved``."""
+    for p in resolved.values():
+        yield from iter_params(type(p))
+
+
 def _shown(values: dict[str, Any]) -> str:
     return ', '.join(f'{k}={v}' for k, v in values.items())
 
 
 def scenario_yaml(resolved: dict[str, Any]) -> str:
-    """The point's parameters as a scenario file (values that differ from the defaults, the
-    graph's wiring left to the launcher): ``./scripts/run --scenario params.yaml`` reruns it."""
+    """The point's parameters as a scenario file (values that differ from the defaults,
+    shared facts once under ``/**``, the graph's wiring left to the launcher):
+    ``./scripts/run --scenario params.yaml`` reruns it."""
     wiring = {'ros.wait_for_nodes', 'ros.followers'}
-    doc: dict[str, Any] = {}
+    shared = {p.name for p in resolved_params(resolved) if p.spec.shared}
+    sections: dict[str, dict[str, Any]] = {}
     for node, p in resolved.items():
-        diff = {k: list(v) if isinstance(v, tuple) else v
-                for k, v in scn.as_ros_overrides(p, type(p)()).items() if k not in wiring}
+        for k, v in scn.as_ros_overrides(p, type(p)()).items():
+            if k not in wiring:
+                sections.setdefault(scn.WILDCARD if k in shared else node, {})[k] = \
+                    list(v) if isinstance(v, tuple) else v
+    doc: dict[str, Any] = {}
+    for node, diff in sections.items():
         nested: dict[str, Any] = {}
         for k, v in sorted(diff.items()):
             d = nested
@@ -308,7 +322,6 @@ def scenario_yaml(resolved: dict[str, Any]) -> str:
             for part in parents:
                 d = d.setdefault(part, {})
             d[leaf] = v
-        if nested:
-            doc[node] = {'ros__parameters': nested}
+        doc[node] = {'ros__parameters': nested}
     return '# resolved parameters of one sweep point (reusable as a scenario)\n' + \
         yaml.safe_dump(doc, sort_keys=True)

@@ -1,9 +1,9 @@
-# Arm length L (camera and controller together) x top speed, at the paper's ratio -2.
+# Arm length L (look_ahead, one fact for camera and controller) x top speed, at the paper's ratio -2.
 scenario: high_speed
 laps: 2
 seeds: [1]
 grid:
-  arm_length: [0.1, 0.15, 0.225, 0.3, 0.4, 0.5]               # m; wheelbase l_f + l_r = 0.225
+  look_ahead: [0.1, 0.15, 0.225, 0.3, 0.4, 0.5]               # arm length L [m]; wheelbase l_f + l_r = 0.225
   top_speed: [1.0, 1.5, 2.0, 2.5, 3.0, 3.25, 3.5, 3.75, 4.0]   # m/s; the stock motor: 2.2
 stability:
   max_front_error: 0.05
