@@ -18,8 +18,11 @@ from pathlib import Path
 from typing import TextIO
 
 from ssm_common.cli_exit import run_main
-from ssm_sweep import engine, maps, outputs, spec as specmod
+from ssm_sweep.address import probe
 from ssm_sweep.errors import EngineError, SpecError
+
+# engine, maps, outputs and spec load numpy, matplotlib, the graph's cores: imported in
+# main() after the scheduler answered, so an unreachable one is named within seconds
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 2, 130
 PLAIN_PERIOD_S = 5.0
@@ -75,7 +78,7 @@ def default_out() -> Path:
     return Path('sweeps') / datetime.now(timezone.utc).strftime('%Y%m%d-%H%M%S')
 
 
-def check_out(out: Path, sweep: specmod.SweepSpec, resume: bool) -> None:
+def check_out(out: Path, sweep, resume: bool) -> None:
     """Refuse to mix two sweeps in one folder, or to resume a folder of another spec."""
     record = out / 'sweep.json'
     if not record.is_file():
@@ -92,6 +95,13 @@ def check_out(out: Path, sweep: specmod.SweepSpec, resume: bool) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
+    if args.scheduler:
+        try:
+            probe(args.scheduler)
+        except EngineError as exc:
+            print(f'error: {exc}', file=sys.stderr)
+            return EXIT_BAD_INPUT
+    from ssm_sweep import engine, maps, outputs, spec as specmod
     if args.list:
         for name in specmod.available():
             first = (specmod.sweep_dir() / f'{name}.yaml').read_text().splitlines()[0]
@@ -148,8 +158,9 @@ def main(argv: list[str] | None = None) -> int:
     return EXIT_OK
 
 
-def _write(out: Path, sweep: specmod.SweepSpec, engine_doc: dict, *, complete: bool,
+def _write(out: Path, sweep, engine_doc: dict, *, complete: bool,
            wall_s: float, mode: str, rows: list | None = None) -> None:
+    from ssm_sweep import engine, outputs
     rows = rows if rows is not None else outputs.load_results(out, sweep)
     engine._atomic(out / 'results.csv', outputs.results_csv(sweep, rows))
     engine._atomic(out / 'timings.csv', outputs.timings_csv(out, sweep))

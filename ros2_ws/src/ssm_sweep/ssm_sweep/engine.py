@@ -16,17 +16,16 @@ from __future__ import annotations
 import json
 import os
 import signal
-import socket
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
 from ssm_sweep.criterion import Stability
+from ssm_sweep.address import CONNECT_TIMEOUT_S, probe
 from ssm_sweep.errors import EngineError
 from ssm_sweep.spec import Point, scenario_yaml
 
-CONNECT_TIMEOUT_S = 5.0
 #: longest time between two progress calls while points run [s]
 HEARTBEAT_S = 2.0
 #: first ROS domain of --graph points, and how many they cycle through (as tests/conftest.py:
@@ -99,21 +98,6 @@ class Outcome:
     interrupted: bool
     wall_s: float                   # first submit to last result [s]
     engine: EngineInfo
-
-
-def probe(scheduler: str) -> None:
-    """Fail fast (``EngineError``) when nothing listens at a ``tcp://HOST:PORT`` address:
-    Dask's own connect retries for twice its timeout and more."""
-    host, _, port = scheduler.removeprefix('tcp://').rpartition(':')
-    if not scheduler.startswith('tcp://') or not port.isdigit():
-        if '://' in scheduler:
-            return  # another transport (tls://, ucx://): left to Dask
-        raise EngineError(f'--scheduler {scheduler!r}: expected tcp://HOST:PORT')
-    try:
-        socket.create_connection((host.strip('[]'), int(port)), timeout=CONNECT_TIMEOUT_S).close()
-    except OSError as exc:
-        raise EngineError(f'Dask scheduler {scheduler} is unreachable ({exc.strerror or exc}); '
-                          f'start it with `dask scheduler` and check the address') from exc
 
 
 def connect(scheduler: str | None, workers: int):
