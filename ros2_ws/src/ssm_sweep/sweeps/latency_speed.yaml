@@ -3,8 +3,8 @@ scenario: high_speed
 laps: 2
 seeds: [1]
 grid:
-  vehicle_sim.sim.control_latency_steps: [1, 2, 4, 8, 12, 16]
-  top_speed: [1.0, 1.5, 2.0, 2.5, 3.0, 3.5]
+  vehicle_sim.sim.control_latency_steps: [1, 4, 8, 16]
+  top_speed: [1.5, 2.0, 2.5, 3.0]
 stability:
   max_front_error: 0.05
   skip_laps: 1
