@@ -6,7 +6,8 @@ with one worker, then with ``workers`` (default: one per core). Cluster start-up
 workers' imports happen before the clock starts (``engine.connect`` warms the workers up).
 
 * ``one_worker_rtf``: sim seconds per wall second of one worker, point time as the worker
-  measures it (the headless loop plus the in-memory metrics);
+  measures it (the headless loop plus the in-memory metrics); ``one_worker_rtf_cpu`` the
+  same per CPU second of the worker (what the point costs, whatever the machine's load);
 * ``throughput_sim_per_wall``: sim seconds per wall second of the whole sweep, first submit
   to last result written, for 1 and W workers (``throughput_1``, ``throughput_w``); ``scaling`` = W-worker throughput /
   (W x 1-worker throughput);
@@ -38,9 +39,11 @@ def _sweep(points: int, duration: float, workers: int, scenario: str, seed: int)
         shutil.rmtree(out, ignore_errors=True)
     sim = sum(t['sim_s'] for t in timings)
     point_wall = sum(t['wall_s'] for t in timings)
+    point_cpu = sum(t['cpu_s'] for t in timings)
     return {'workers': workers, 'points': points, 'sim_s': round(sim, 3),
             'sweep_wall_s': round(outcome.wall_s, 3), 'point_wall_s': round(point_wall, 3),
             'throughput': sim / outcome.wall_s, 'point_rtf': sim / point_wall,
+            'point_rtf_cpu': sim / point_cpu,
             'overhead_pct': 100.0 * (outcome.wall_s * workers - point_wall) / (outcome.wall_s * workers)}
 
 
@@ -56,6 +59,7 @@ def sweep_figures(scenario: str, duration: float, seed: int | None, points: int 
     one = _sweep(points, duration, 1, scenario, seed or 1)
     many = _sweep(points, duration, w, scenario, seed or 1) if w > 1 else one
     return {'one_worker_rtf': round(one['point_rtf'], 3),
+            'one_worker_rtf_cpu': round(one['point_rtf_cpu'], 3),
             'throughput_1': round(one['throughput'], 3),
             'workers': w, 'throughput_w': round(many['throughput'], 3),
             'scaling': round(many['throughput'] / (w * one['throughput']), 3),

@@ -90,7 +90,7 @@ def build_run(loop: RecordingLoop, name: str = 'point') -> tuple[Run, np.ndarray
 
 def run_point(resolved: dict[str, Any], stability: Stability) -> dict[str, Any]:
     """Run one point headless; never raises (a failure is status ``error`` with its message)."""
-    w0 = time.perf_counter()
+    w0, c0 = time.perf_counter(), time.process_time()
     ended, message = None, ''
     loop = None
     try:
@@ -114,8 +114,8 @@ def run_point(resolved: dict[str, Any], stability: Stability) -> dict[str, Any]:
     result = {k: finite_or_none(v) for k, v in result.items()}
     steps = len(loop.result.odom) if loop is not None else 0
     wall = time.perf_counter() - w0
-    result['timing'] = {'wall_s': wall, 'sim_s': max(steps - 1, 0) / 1000.0,
-                        'steps': steps}
+    result['timing'] = {'wall_s': wall, 'cpu_s': time.process_time() - c0,
+                        'sim_s': max(steps - 1, 0) / 1000.0, 'steps': steps}
     return result
 
 
