@@ -3,8 +3,8 @@ scenario: high_speed
 laps: 2
 seeds: [1]
 grid:
-  vehicle_sim.sim.control_latency_steps: [1, 4, 8, 16]
-  top_speed: [1.5, 2.0, 2.5, 3.0]
+  vehicle_sim.sim.control_latency_steps: [1, 8, 16, 32]
+  top_speed: [2.0, 2.5, 3.0, 3.5]
 stability:
   max_front_error: 0.05
   skip_laps: 1
