@@ -106,6 +106,7 @@ def _wait_for_points(out: Path, n: int, proc: subprocess.Popen, timeout: float =
         time.sleep(0.05)
 
 
+@pytest.mark.slow
 def test_local_sweep_writes_every_output(local):
     rows = list(csv.DictReader((local / 'results.csv').open()))
     assert [(r['controller.steer_ratio'], r['top_speed']) for r in rows] == [
@@ -129,6 +130,7 @@ def test_local_sweep_writes_every_output(local):
     assert len((local / 'timings.csv').read_text().splitlines()) == 5
 
 
+@pytest.mark.slow
 def test_a_dask_cluster_gives_the_same_results_byte_for_byte(spec_file, local, tmp_path):
     cluster = Cluster(workers=2)
     try:
@@ -141,6 +143,7 @@ def test_a_dask_cluster_gives_the_same_results_byte_for_byte(spec_file, local, t
     assert record['engine']['kind'] == 'cluster' and record['engine']['address'] == cluster.address
 
 
+@pytest.mark.slow
 def test_a_worker_killed_mid_sweep_loses_nothing(spec_file, local, tmp_path):
     cluster = Cluster(workers=2)
     out = tmp_path / 'sweep'
@@ -160,6 +163,7 @@ def test_a_worker_killed_mid_sweep_loses_nothing(spec_file, local, tmp_path):
     assert (out / 'results.csv').read_bytes() == (local / 'results.csv').read_bytes()
 
 
+@pytest.mark.slow
 def test_an_interrupted_sweep_keeps_its_points_and_resumes(spec_file, local, tmp_path):
     out = tmp_path / 'sweep'
     proc = subprocess.Popen([sys.executable, '-m', 'ssm_sweep.cli', str(spec_file), '--out',
@@ -202,6 +206,7 @@ def test_a_bad_spec_is_one_line_and_exit_2(tmp_path):
     assert not (tmp_path / 'sweep').exists()
 
 
+@pytest.mark.slow
 def test_a_graph_point_gives_the_headless_row(spec_file, local, tmp_path):
     """--graph: the five-process graph with a bag, evaluated from the bag, in its own domain;
     a point that runs to its end gives the headless run's row byte for byte."""
