@@ -14,6 +14,7 @@ import re
 import signal
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -26,6 +27,7 @@ from ssm_bag import named_scalars, odometry, open_bag
 pytestmark = pytest.mark.e2e
 
 SCENARIOS = ('high_speed', 'low_speed', 'static_friction')
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _tool(module: str, *args: str, timeout: float = 120.0) -> subprocess.CompletedProcess:
@@ -74,7 +76,8 @@ def test_list_scenarios_prints_every_bundled_scenario_and_starts_nothing(tmp_pat
                          env=dict(os.environ), stdin=subprocess.DEVNULL, cwd=tmp_path)
     assert res.returncode == 0, res.stderr
     names = [line.split()[0] for line in res.stdout.splitlines() if line.strip()]
-    assert names == list(SCENARIOS), res.stdout
+    bundled = sorted(p.stem for p in (ROOT / 'ros2_ws/src/ssm_bringup/config/scenarios').glob('*.yaml'))
+    assert names == bundled and set(SCENARIOS) <= set(names), res.stdout
     assert all(len(line.split(None, 1)) == 2 for line in res.stdout.splitlines())  # a description each
     assert not (tmp_path / 'runs').exists()
 

@@ -18,6 +18,7 @@
 """
 from __future__ import annotations
 
+import json
 import os
 import resource
 import subprocess
@@ -135,12 +136,20 @@ def analysis_figures(bag_dir: Path, out: Path, src_ref: Path | None) -> dict[str
     fig.update(wall_s=wall, cpu_s=cpu, wall_per_sim_s=wall / sim_s, data_cpu_s=new_data,
                load_cpu_s=load_cpu, read_floor_cpu_s=read_floor_cpu_s(bag_dir))
     if src_ref is not None:
-        same = (out / 'ref' / 'metrics.json').read_bytes() == \
-            (out / 'new' / 'metrics.json').read_bytes()
+        differ, added = metrics_against_ref(out / 'ref' / 'metrics.json', out / 'new' / 'metrics.json')
         fig.update(speedup_wall=fig['ref_wall_s'] / wall, speedup_cpu=fig['ref_cpu_s'] / cpu,
                    speedup_data_cpu=fig['ref_data_cpu_s'] / new_data,
-                   metrics_differ=int(not same))
+                   metrics_differ=int(differ), metrics_added_keys=added)
     return fig
+
+
+def metrics_against_ref(ref: Path, new: Path) -> tuple[bool, int]:
+    """Whether the new metrics.json differs from the ref's in anything the ref reported, and
+    how many top-level entries the new one adds (later issues added e.g. ``course``): the
+    shared entries are compared as the JSON text the analysis writes, byte for byte."""
+    a, b = json.loads(ref.read_text()), json.loads(new.read_text())
+    common = {k: b[k] for k in b if k in a}
+    return json.dumps(a, indent=1) != json.dumps(common, indent=1), len(set(b) - set(a))
 
 
 def e2e_figures(out: Path, scenario: str, seed: int, extra: list[str],
