@@ -17,7 +17,6 @@ history, so the late match loses nothing.
 """
 from __future__ import annotations
 
-import importlib
 import sys
 import time
 
@@ -27,6 +26,7 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
 from ssm_common import graph_guard, qos, raw_cdr, spin
+from ssm_common.msg_class import message_class
 from ssm_common.ros_params import declare_params
 from ssm_bag.errors import BagError, repair_hint
 from ssm_recorder.core import RecorderCore, RecorderParams
@@ -36,10 +36,6 @@ UNMATCHED_LOG_PERIOD_S = 5.0  # how often a recorder still waiting for publisher
 DRAIN_IDLE_S = 0.3  # a stop request ends the drain after this long without a message [s]
 
 
-def message_class(msgtype: str) -> type:
-    """The rclpy message class of ``pkg/msg/Type``."""
-    pkg, kind, name = msgtype.split('/')
-    return getattr(importlib.import_module(f'{pkg}.{kind}'), name)
 
 
 
