@@ -23,6 +23,16 @@ from ssm_vehicle_sim.core.errors import CourseError
 SegmentKind = Literal['straight', 'curve']
 
 
+def in_gaps(gaps, s):
+    """True where progress ``s`` [m] (scalar or array) lies in one of the covered stretches
+    ``gaps`` (``(start, end)`` pairs [m]); the one rule of both course kinds."""
+    s = np.asarray(s)
+    out = np.zeros(s.shape, dtype=bool)
+    for a, b in gaps:
+        out |= (s >= a) & (s < b)
+    return out if out.ndim else bool(out)
+
+
 @dataclass(frozen=True)
 class Segment:
     """One segment of a course: its kind, index among segments of that kind, and its
@@ -212,11 +222,7 @@ class Course:
 
     def in_gap(self, s):
         """True where progress ``s`` [m] lies in a covered stretch of tape."""
-        s = np.asarray(s)
-        out = np.zeros(s.shape, dtype=bool)
-        for a, b in self.gaps:
-            out |= (s >= a) & (s < b)
-        return out if out.ndim else bool(out)
+        return in_gaps(self.gaps, s)
 
     def centreline(self, n: int = 720) -> np.ndarray:
         """``n`` points (x, y) [m] evenly spaced along one lap, for drawing."""

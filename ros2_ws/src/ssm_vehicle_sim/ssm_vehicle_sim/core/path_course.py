@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ssm_vehicle_sim.core.course import Segment, SegmentKind
+from ssm_vehicle_sim.core.course import Segment, SegmentKind, in_gaps
 from ssm_vehicle_sim.core.errors import CourseError
 
 STRAIGHT_CURVATURE = 0.2
@@ -274,11 +274,7 @@ class PathCourse:
 
     def in_gap(self, s):
         """True where progress ``s`` [m] lies in a covered stretch of tape."""
-        s = np.asarray(s)
-        out = np.zeros(s.shape, dtype=bool)
-        for a, b in self.gaps:
-            out |= (s >= a) & (s < b)
-        return out if out.ndim else bool(out)
+        return in_gaps(self.gaps, s)
 
     def centreline(self, n: int = 720) -> np.ndarray:
         """``n`` points (x, y) [m] evenly spaced along the centreline, for drawing (an open
