@@ -36,6 +36,18 @@ def test_decimator_passes_one_message_per_interval_of_the_wall_clock():
     assert all(Decimator(0.0, now=lambda: 5.0).take() for _ in range(10))
 
 
+def test_due_says_what_take_would_do_and_counts_nothing():
+    now = [0]
+    d = Decimator(10, now=lambda: now[0])
+    assert d.due() and d.take()            # the first message always passes
+    for k in (1, 5, 9):
+        now[0] = k
+        assert not d.due()
+    assert d.passed == 1 and d.dropped == 0  # due() counted nothing
+    now[0] = 10
+    assert d.due() and d.take() and not d.due()
+
+
 @pytest.mark.parametrize('t_ns', [0, 1, 999_999_999, 1_000_000_000, 7_123_456_789])
 def test_header_stamp_of_the_hot_path_writers(t_ns):
     assert header_stamp_ns(raw_cdr.JointStateWriter(['a']).pack(t_ns, [1.0])) == t_ns

@@ -11,7 +11,15 @@ the rest whole (``core.decimate``).
 It never slows the graph: it is not a follower (the plant neither waits for it to start nor
 for its progress), and its stream subscriptions are best effort and volatile, so a writer
 never waits for it (the latched topics are read reliable transient local depth 1, which
-cannot hold a writer back either: keep-last 1). The server drops what a slow client cannot
+cannot hold a writer back either: keep-last 1). It also costs the graph's two cores little:
+the decimated streams (every 1 kHz and 240 Hz topic, ~6000 messages per sim second) are
+not taken one callback per message, which cost 0.75 CPU s per sim s and halved the lockstep
+RTF (``./scripts/bench --only foxglove``, 2026-12-18: ratio 0.45). They are subscribed
+keep-last 1 on a second node, ``view_sampler``, that no executor spins, so DDS keeps only
+each topic's newest message, and a wall-clock timer at the fastest forwarding rate takes
+that newest message of every topic that is due (``Subscription.handle.take_message``, the
+call rclpy's own ``wait_for_message`` and executor make). Only the slow topics (the
+controller log, latched topics) arrive by callback. The server drops what a slow client cannot
 take (foxglove-sdk's per-client backlog). A latched topic's newest message is forwarded again
 when a client subscribes to it (within ``RESEND_PERIOD_S``), so a viewer that connects
 mid-run still gets camera_info and the controller state.
@@ -21,6 +29,7 @@ from __future__ import annotations
 import sys
 import threading
 
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -36,6 +45,8 @@ from ssm_view.core.params import ViewParams
 VIEW_TOPICS: tuple[str, ...] = DEFAULT_TOPICS + ('/ssm/vehicle/status',)
 #: depth of the best-effort stream subscriptions (the view wants the newest, not all)
 STREAM_VIEW_DEPTH = 10
+#: depth of the sampled (decimated) streams: DDS keeps only the newest message
+SAMPLED_DEPTH = 1
 #: how often newly subscribed latched channels get their newest message again [s]
 RESEND_PERIOD_S = 0.1
 
@@ -58,11 +69,12 @@ class _Subscriptions:
         return out
 
 
-def view_qos(spec: TopicSpec) -> QoSProfile:
-    """Best effort volatile for streams; the latched profile for latched topics."""
+def view_qos(spec: TopicSpec, depth: int = STREAM_VIEW_DEPTH) -> QoSProfile:
+    """Best effort volatile keep-last ``depth`` for streams; the latched profile for latched
+    topics."""
     if spec.latched:
         return qos.latched()
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=STREAM_VIEW_DEPTH,
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
                       reliability=ReliabilityPolicy.BEST_EFFORT,
                       durability=DurabilityPolicy.VOLATILE)
 
@@ -88,18 +100,33 @@ class ViewNode(Node):
         self.channels = {}
         self.decimators = {}
         self._latched: dict[str, tuple[bytes, int]] = {}  # newest message of each latched topic
+        # decimated streams: sampled by a timer from a node no executor spins (module doc)
+        self._sampler = Node('view_sampler', context=context)
+        self._sampled: list[tuple[str, object, bool]] = []  # (topic, subscription, stamped)
+        intervals = []
         for name in VIEW_TOPICS:
             spec = TOPICS[name]
             text, _ = ts.generate_msgdef(spec.msgtype, ros_version=2)
             self.channels[name] = foxglove.Channel(
                 name, message_encoding='cdr',
                 schema=foxglove.Schema(name=spec.msgtype, encoding='ros2msg', data=text.encode()))
-            self.decimators[name] = Decimator(interval_for(spec, p.image_rate, p.scalar_rate))
-            self.create_subscription(message_class(spec.msgtype), name,
-                                     self._forwarder(name, spec.stamp != 'last_clock',
-                                                     spec.latched),
-                                     view_qos(spec), raw=True)
+            interval = interval_for(spec, p.image_rate, p.scalar_rate)
+            self.decimators[name] = Decimator(interval)
+            stamped = spec.stamp != 'last_clock'
+            if interval > 0.0:
+                sub = self._sampler.create_subscription(
+                    message_class(spec.msgtype), name, _never_called,
+                    view_qos(spec, SAMPLED_DEPTH), raw=True)
+                self._sampled.append((name, sub, stamped))
+                intervals.append(interval)
+            else:
+                self.create_subscription(message_class(spec.msgtype), name,
+                                         self._forwarder(name, stamped, spec.latched),
+                                         view_qos(spec), raw=True)
         self.create_timer(RESEND_PERIOD_S, self._resend_latched)
+        if intervals:
+            self.create_timer(min(intervals), self._sample,
+                              clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f'Foxglove WebSocket server on ws://{p.host}:{self.port} '
                                f'({len(self.channels)} channels)')
 
@@ -109,27 +136,50 @@ class ViewNode(Node):
                 data, t = self._latched[topic]
                 self.channels[topic].log(data, log_time=t)
 
-    def _forwarder(self, name: str, stamped: bool, latched: bool):
-        channel, decimator = self.channels[name], self.decimators[name]
+    def _sample(self) -> None:
+        """Forward the newest message of every sampled topic whose decimator is due (a topic
+        not yet due is not taken: DDS keeps replacing its newest message)."""
+        for name, sub, stamped in self._sampled:
+            if not self.decimators[name].due():
+                continue
+            newest = None
+            with sub.handle:
+                while True:  # keep-last 1: at most one, but a burst may have refilled it
+                    taken = sub.handle.take_message(sub.msg_type, sub.raw)
+                    if taken is None:
+                        break
+                    newest = taken[0]
+            if newest is not None:
+                self._forward(name, newest, stamped, False)
 
+    def _forward(self, name: str, data: bytes, stamped: bool, latched: bool) -> None:
+        if stamped:
+            try:
+                t = header_stamp_ns(data)
+            except ValueError:
+                return
+            self._now_ns = max(self._now_ns, t)
+        else:
+            t = self._now_ns
+        if latched:
+            self._latched[name] = (data, t)
+        if self.decimators[name].take():
+            self.channels[name].log(data, log_time=t)
+
+    def _forwarder(self, name: str, stamped: bool, latched: bool):
         def forward(data: bytes) -> None:
-            if stamped:
-                try:
-                    t = header_stamp_ns(data)
-                except ValueError:
-                    return
-                self._now_ns = max(self._now_ns, t)
-            else:
-                t = self._now_ns
-            if latched:
-                self._latched[name] = (data, t)
-            if decimator.take():
-                channel.log(data, log_time=t)
+            self._forward(name, data, stamped, latched)
         return forward
 
     def close(self) -> None:
-        """Stop the server (clients see the connection close)."""
+        """Stop the server (clients see the connection close) and the sampling node."""
         self.server.stop()
+        self._sampler.destroy_node()
+
+
+def _never_called(_data: bytes) -> None:
+    """Callback of the sampled subscriptions: no executor spins their node."""
+    raise AssertionError('view_sampler is never spun')
 
 
 def main(args=None) -> None:

@@ -34,6 +34,10 @@ class Decimator:
         self._last: float | None = None
         self.passed = self.dropped = 0
 
+    def due(self) -> bool:
+        """True when a message arriving now would be forwarded (nothing is counted)."""
+        return self._last is None or self._now() - self._last >= self.min_interval_s
+
     def take(self) -> bool:
         """True when the message now arriving is to be forwarded."""
         t = self._now()
