@@ -71,14 +71,16 @@ def _play_into(ex, got, argv, expected_total, timeout=180.0):
     return proc.returncode, out, err
 
 
-def test_lockstep_playback_delivers_every_recorded_message_with_its_bytes(run_dir, ros_context):
+@pytest.mark.parametrize('window', [[], ['--lockstep-window', '300']])
+def test_lockstep_playback_delivers_every_recorded_message_with_its_bytes(run_dir, ros_context,
+                                                                         window):
     bag = open_bag(run_dir / 'bag')
     topics = bag.topics()
     recorded = {t: [d for _, d in bag.read_raw(t)] for t in topics}
     clock_recorded = [t for t, _ in bag.read_raw('/clock')]
     ex, got = _subscribe_all(ros_context, topics)
     code, out, err = _play_into(ex, got, [str(run_dir), '--lockstep', '--clock', '--quiet',
-                                          '--wait-for-subscribers', '1'],
+                                          '--wait-for-subscribers', '1'] + window,
                                 sum(map(len, recorded.values())))
     assert code == 0, err
     assert 'played' in out
@@ -120,6 +122,8 @@ def test_a_damaged_bag_is_refused_with_the_repair_hint(run_dir, tmp_path):
     (['--rate', '0'], ['--rate', '> 0']),
     (['--topics', '/nope'], ['/nope', 'available']),
     (['--start-offset', '99'], ['--start-offset', 'lasts only']),
+    (['--lockstep', '--lockstep-window', '0'], ['--lockstep-window', '(0, 900] ms']),
+    (['--lockstep', '--lockstep-window', '901'], ['--lockstep-window', '(0, 900] ms']),
 ])
 def test_bad_options_are_one_line_and_exit_2(run_dir, argv, words):
     res = subprocess.run(PLAY + [str(run_dir)] + argv, capture_output=True, text=True,

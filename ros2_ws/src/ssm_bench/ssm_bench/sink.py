@@ -3,6 +3,10 @@
     python -m ssm_bench.sink BAG       # prints {"received": N, "expected": M, "identical": bool}
 
 Ends when it has as many messages as the bag holds, or ``IDLE_S`` after the last one came.
+It spins rclpy's ``EventsExecutor`` (``ssm_common.spin.make_executor('events')``, as every
+node of the graph): the ``SingleThreadedExecutor`` rebuilds its wait set for each message
+and made this sink, not the player, the bottleneck of the playback figure (4.5 CPU s for a
+5 s bag played in 4.2 s, 2026-12-18).
 """
 from __future__ import annotations
 
@@ -17,11 +21,11 @@ START_S = 120.0
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     import rclpy
-    from rclpy.executors import SingleThreadedExecutor
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
     from ssm_bag import open_bag
     from ssm_common.msg_class import message_class
+    from ssm_common.spin import make_executor
     bag = open_bag(argv[0])
     expected = sum(bag.counts().values())
     ctx = rclpy.Context()
@@ -34,7 +38,7 @@ def main(argv: list[str] | None = None) -> int:
         cls = message_class(msgtype)
         got[topic] = []
         node.create_subscription(cls, topic, got[topic].append, qos, raw=True)
-    ex = SingleThreadedExecutor(context=ctx)
+    ex = make_executor('events', ctx)
     ex.add_node(node)
     print('ready', flush=True)
     last, n, t0 = time.monotonic(), 0, time.monotonic()

@@ -24,7 +24,8 @@ from pathlib import Path
 
 from ssm_bag import BagError, bag_dir_of, open_bag
 from ssm_playback.pacing import Pacer
-from ssm_playback.player import LOCKSTEP_WINDOW_NS, Player, use_lockstep_profile
+from ssm_playback.player import (LOCKSTEP_WINDOW_MAX_NS, LOCKSTEP_WINDOW_NS, Player,
+                                 use_lockstep_profile)
 from ssm_playback.stream import PlaybackError, ReadAhead, messages, parse_remaps, plan_topics
 
 EXIT_OK, EXIT_NO_SUBSCRIBERS, EXIT_BAD_INPUT = 0, 1, 2
@@ -40,6 +41,13 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     ap.add_argument('--lockstep', action='store_true',
                     help='no pacing: publish as fast as the slowest reliable subscriber '
                          'acknowledges, nothing overwritten (--rate is ignored)')
+    ap.add_argument('--lockstep-window', type=float, default=LOCKSTEP_WINDOW_NS / 1e6,
+                    metavar='MS',
+                    help='with --lockstep: bag time published between two waits for the '
+                         f'acknowledgements [ms] (default {LOCKSTEP_WINDOW_NS / 1e6:g}; at most '
+                         f'{LOCKSTEP_WINDOW_MAX_NS / 1e6:g}). Each wait costs ~5 ms, so W ms plays '
+                         'at most W/5 x real time; every subscriber queue must hold a burst of W '
+                         'messages per 1 kHz topic (the graph\'s nodes: depth 1000)')
     ap.add_argument('--clock', nargs='?', type=float, const=1000.0, default=None, metavar='HZ',
                     help='publish rosgraph_msgs/Clock of the bag time every 1/HZ s of it '
                          '(default 1000 Hz: the recorded sim clock); a recorded /clock is skipped')
@@ -128,6 +136,7 @@ def play(bag, player: Player, topics, args: argparse.Namespace, pacer: Pacer,
     last = first + md['duration']['nanoseconds']
     start = first + round(args.start_offset * 1e9)
     period = round(1e9 / args.clock) if args.clock else 0
+    window_ns = round(args.lockstep_window * 1e6)
     count, t_now, wall0 = 0, start, time.monotonic()
     while not stop.is_set():
         reader = ReadAhead(messages(bag, topics, start, last, period), args.read_ahead)
@@ -138,7 +147,7 @@ def play(bag, player: Player, topics, args: argparse.Namespace, pacer: Pacer,
                 if args.lockstep:
                     while pacer.paused and not stop.is_set():
                         pacer.wait_until_due(t_ns, stop)
-                    if t_ns - settled_at >= LOCKSTEP_WINDOW_NS:
+                    if t_ns - settled_at >= window_ns:
                         if not player.settle(stop):
                             break
                         settled_at = t_ns
@@ -169,6 +178,10 @@ def main(argv: list[str] | None = None) -> int:
             raise PlaybackError(f'--clock {args.clock}: must be in (0, 1e6] Hz')
         if args.start_offset < 0:
             raise PlaybackError(f'--start-offset {args.start_offset}: must be >= 0 s')
+        if not 0 < args.lockstep_window * 1e6 <= LOCKSTEP_WINDOW_MAX_NS:
+            raise PlaybackError(f'--lockstep-window {args.lockstep_window}: must be in (0, '
+                                f'{LOCKSTEP_WINDOW_MAX_NS / 1e6:g}] ms (the player keeps '
+                                'the last 1000 messages of each topic)')
         if args.read_ahead < 1:
             raise PlaybackError(f'--read-ahead {args.read_ahead}: must be at least 1 message')
         bag = open_bag(bag_dir_of(args.bag))

@@ -9,8 +9,17 @@ is a ``rosgraph_msgs/Clock`` of the bag time.
 
 Lockstep (``settle``): ``Publisher.wait_for_all_acked`` blocks until every matched reliable
 subscriber has acknowledged everything published so far, so the player never runs more than
-one window (``LOCKSTEP_WINDOW_NS`` of bag time) ahead of the slowest subscriber's queue and
-never overwrites a message a subscriber has not yet received. Fast DDS acknowledges on the
+one window (``--lockstep-window``, default ``LOCKSTEP_WINDOW_NS`` of bag time) ahead of the
+slowest subscriber's queue and never overwrites a message a subscriber has not yet received.
+Each settle costs at least one acknowledgement round trip, about 5 ms: Fast DDS readers
+answer a heartbeat after their ``heartbeatResponseDelay`` (5 ms by default), a setting of
+the subscriber's process that the player cannot change. So a window of W ms plays at most
+W / 5 x real time: 10 ms gave 1.33x, 30 ms 3.0x, 100 ms 3.3x for a 5 s bag into one
+keep-all subscriber (2026-12-18 00:29 UTC, load 2, ``scripts/bag play BAG --lockstep
+--lockstep-window W`` into ``python -m ssm_bench.sink BAG``). A window sends bursts of W
+messages per 1 kHz topic, which a subscriber's queue must hold: the graph's nodes (depth
+1000) and keep-all subscribers take any window; give ``--lockstep-window 10`` for
+subscribers of depth 10 (``ros2 topic echo``'s default). Fast DDS acknowledges on the
 writer's heartbeat, every 3 s by default, which would make each window wait that long: the
 lockstep player loads ``fastdds_player.xml`` (a 1 ms heartbeat for its own writers, nothing
 else changed) through ``FASTRTPS_DEFAULT_PROFILES_FILE`` unless that is already set. A keep-all subscriber (or
@@ -33,9 +42,13 @@ from ssm_common import qos, raw_cdr
 from ssm_common.msg_class import message_class
 from ssm_playback.stream import PlayTopic
 
-#: bag time the lockstep player may run ahead of the acknowledgements [ns]: 10 ms, about 70
-#: messages of an ssm-sim bag, far below any subscriber's queue depth
-LOCKSTEP_WINDOW_NS = 10_000_000
+#: default bag time the lockstep player may run ahead of the acknowledgements [ns]
+#: (``--lockstep-window``): 30 ms, a burst of 30 messages per 1 kHz topic (about 190 of an
+#: ssm-sim bag), well within the queues of the graph's nodes (depth 1000)
+LOCKSTEP_WINDOW_NS = 30_000_000
+#: the largest window [ns]: the player's writers keep the last ``qos.STREAM_DEPTH`` (1000)
+#: messages, so at 1 kHz a window must stay below 1 s or unacknowledged ones are overwritten
+LOCKSTEP_WINDOW_MAX_NS = 900_000_000
 #: wall time of one wait for acknowledgements before the stop flag is looked at again [s]
 ACK_POLL_S = 0.1
 
