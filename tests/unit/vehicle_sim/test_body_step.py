@@ -30,9 +30,10 @@ def _random_case(rnd: random.Random) -> tuple[tuple[float, ...], Inputs, float]:
     state = (rnd.uniform(-2.0, 2.0), rnd.uniform(-2.0, 2.0), rnd.uniform(-10.0, 10.0),
              speed(2.0), speed(2.0), speed(8.0))
     delta = rnd.choice((0.0, rnd.uniform(-0.6, 0.6)))
+    delta_f = rnd.choice((0.0, 0.0, rnd.uniform(-0.6, 0.6)))   # front steering (issue 15)
     inp = Inputs(math.cos(delta), math.sin(delta), rnd.choice((0.0, 1.0, rnd.random())),
                  rnd.choice((0.9, 0.72)), rnd.choice((1.0, 0.54, 0.01)),
-                 rnd.choice((0.0, 0.01 * 4.49, 0.81 * 4.49)))
+                 rnd.choice((0.0, 0.01 * 4.49, 0.81 * 4.49)), math.cos(delta_f), math.sin(delta_f))
     return state, inp, rnd.choice((1e-4, 1e-3, 2.5e-5))
 
 
@@ -44,7 +45,7 @@ def test_fused_step_is_rk4_of_the_derivative_bit_for_bit(variant):
     for _ in range(3000):
         state, inp, h = _random_case(rnd)
         want = rk4_step(lambda y: dyn.derivative(y, inp), state, h)
-        got = body.step(state, *inp, h)
+        got = body.step(state, *inp[:6], h, *inp[6:])
         # repr compares the sign of zeros and NaN too
         assert list(map(repr, got)) == list(map(repr, want)), (state, inp, h)
 
@@ -56,7 +57,7 @@ def test_fused_step_propagates_non_finite_states_like_the_generic_one():
     for bad in (math.nan, math.inf, -math.inf):
         state = (0.0, 0.0, 0.3, bad, 0.5, 1.0)
         want = rk4_step(lambda y: dyn.derivative(y, inp), state, 1e-4)
-        assert list(map(repr, body.step(state, *inp, 1e-4))) == list(map(repr, want))
+        assert list(map(repr, body.step(state, *inp[:6], 1e-4))) == list(map(repr, want))
 
 
 @pytest.mark.parametrize('model', ['variable', 'static'])
@@ -75,9 +76,9 @@ def test_substep_decides_the_friction_case_like_the_plant_did(model):
         beta_r = dyn.rear_slip(state, cd, sd)
         ref_friction.update(t_ns, dyn.rear_grip_force(beta_r, ref_friction.grip_mu_f), beta_r)
         mu_s, mu_f, mu_k = ref_friction.coefficients
-        ref_inp = Inputs(cd, sd, drive, mu_s, mu_f, mu_k * w_r)
+        ref_inp = Inputs(cd, sd, drive, mu_s, mu_f, mu_k * w_r, inp.front_cos, inp.front_sin)
         want = rk4_step(lambda y: dyn.derivative(y, ref_inp), state, h)
-        got = body.substep(state, cd, sd, drive, t_ns, h)
+        got = body.substep(state, cd, sd, drive, t_ns, h, None, inp.front_cos, inp.front_sin)
         assert list(map(repr, got)) == list(map(repr, want)), (i, state, inp, h)
         assert (friction.case, friction.armed) == (ref_friction.case, ref_friction.armed)
     assert list(friction.transitions) == list(ref_friction.transitions)

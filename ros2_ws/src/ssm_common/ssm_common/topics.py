@@ -80,6 +80,15 @@ DEFAULT_TOPICS: tuple[str, ...] = (
     '/ssm/controller/log', '/ssm/controller/state', '/ssm/mocap/markers',
 )
 
+#: ``name[]`` of ``/ssm/vehicle/joint_states`` (measured angles, position [rad] and velocity
+#: [rad/s]): the camera arm (encoder), the rear and the front steering (issue 15; the front
+#: stays 0 on a car that is not steered at the front)
+JOINT_STATE_NAMES: tuple[str, ...] = ('camera_arm', 'rear_steer', 'front_steer')
+#: ``name[]`` of ``/ssm/controller/command``: arm and steering targets [rad], drive fraction
+#: [0..1] in ``position[]``; ``front_steer`` last, so readers by index of the first three keep
+#: working, and a command without it (recorded before issue 15) means a front target of 0
+COMMAND_NAMES: tuple[str, ...] = ('camera_arm', 'rear_steer', 'rear_drive', 'front_steer')
+
 
 def spec_for(name: str, msgtype: str | None = None) -> TopicSpec:
     """The spec of topic ``name``; an unknown topic needs ``msgtype`` (no grid check then)."""

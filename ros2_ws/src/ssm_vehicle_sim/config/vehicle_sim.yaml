@@ -58,6 +58,12 @@ vehicle_sim:
       rate_limit: 10.0   # largest steering angular speed [rad/s]
       max_angle: 0.6   # limit of |rear steering angle| [rad]
       sensor_resolution: 0.0   # quantisation of the measured steering angle (0: the true angle is reported) [rad]
+    front_steer_servo:
+      dead_time: 0.004   # delay before a front steering target reaches the servo (rounded to ns) [s]
+      time_constant: 0.02   # first-order lag of the front steering angle (0: none) [s]
+      rate_limit: 10.0   # largest front steering angular speed [rad/s]
+      max_angle: 0.6   # limit of |front steering angle| [rad]
+      sensor_resolution: 0.0   # quantisation of the measured front steering angle (0: the true angle is reported) [rad]
     sim:
       clock_mode: 'lockstep'   # lockstep: a step waits for its command and the followers; realtime: paced by the wall clock
       physics_step: 0.0001   # RK4 substep; must divide 1 ms exactly [s]

@@ -26,6 +26,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
 from ssm_common import graph_guard, named_values, odom_cdr, qos, raw_cdr, spin
+from ssm_common.topics import JOINT_STATE_NAMES
 from ssm_common.params import ParameterError
 from ssm_common.ros_params import declare_params, watch_params
 from ssm_vehicle_sim.core.control_stats import ControlStats
@@ -73,8 +74,11 @@ def command_from_cdr(data: bytes) -> tuple[int, Command]:
         arm, steer, drive = values['camera_arm'], values['rear_steer'], values['rear_drive']
     except KeyError as exc:
         raise CommandError(f'command lacks joint {exc.args[0]!r}; expected camera_arm, rear_steer, '
-                           f'rear_drive in name[] with their values in position[]') from None
-    return msg.t_ns, Command(arm, steer, drive)
+                           f'rear_drive (and optionally front_steer) in name[] with their values '
+                           f'in position[]') from None
+    # front_steer is optional: commands recorded before the front servo existed steer only
+    # the rear axle
+    return msg.t_ns, Command(arm, steer, drive, values.get('front_steer', 0.0))
 
 
 
@@ -120,7 +124,7 @@ class VehicleSimNode(Node):
 
         self._clock_cdr = raw_cdr.ClockWriter()  # not _clock: rclpy.Node owns that name
         self._odom = odom_cdr.OdomWriter('course', 'base_link')
-        self._joints = raw_cdr.JointStateWriter(('camera_arm', 'rear_steer'), velocity=True)
+        self._joints = raw_cdr.JointStateWriter(JOINT_STATE_NAMES, velocity=True)
         self._tyres = raw_cdr.JointStateWriter(TYRE_CHANNELS)
         self._status = named_values.make(STATUS_CHANNELS)
         self.course = p.course.build()
@@ -324,8 +328,9 @@ class VehicleSimNode(Node):
         qx, qy, qz, qw = yaw_to_quaternion(out.theta)
         self.pub_odom.publish(self._odom.pack(t, out.x, out.y, qx, qy, qz, qw,
                                               out.v_forward, out.v_left, out.omega))
-        self.pub_joints.publish(self._joints.pack(t, (out.arm_angle, out.steer_angle),
-                                                  (out.arm_rate, out.steer_rate)))
+        self.pub_joints.publish(self._joints.pack(
+            t, (out.arm_angle, out.steer_angle, out.front_steer_angle),
+            (out.arm_rate, out.steer_rate, out.front_steer_rate)))
         self.pub_tyres.publish(self._tyres.pack(t, tyre_values(out)))
         if not all(map(math.isfinite, (out.x, out.y, out.theta))):
             self.stop.fail(f'state became non-finite at t = {t / 1e9:.3f} s')

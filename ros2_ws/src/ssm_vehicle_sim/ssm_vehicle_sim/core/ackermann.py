@@ -1,14 +1,18 @@
 """``tyre.rear_ackermann``: the physical model with each rear wheel on its own Ackermann angle.
 
-The paper's body was modified for "perfect Ackermann geometry". With the front wheels not
-steered, the turn centre of a rolling car lies on the front axle's line, at
-``R = -L / tan(delta_r)`` from P along a2 (delta_r the servo's, i.e. the bicycle's, angle). A
-rear wheel at ``y`` along a2 from Q (``+b/2`` left, ``-b/2`` right) rolls without slip about
-that centre when
+The paper's body was modified for "perfect Ackermann geometry". The turn centre of a rolling
+bicycle with wheel angles delta_f (front, P) and delta_r (rear, Q; the servos', i.e. the
+bicycle's, angles) lies where the normals of the two wheels cross: in the body frame at Q,
+``C = (-C_y tan delta_r, C_y)`` with ``C_y = L / (tan delta_f - tan delta_r)`` (front not
+steered: on the front axle's line, ``C_y = -L / tan delta_r``). A rear wheel at ``y`` along a2
+from Q (``+b/2`` left, ``-b/2`` right) rolls without slip about C when
 
-    tan(delta_i) = tan(delta_r) / (1 + y tan(delta_r) / L),
+    tan(delta_i) = tan(delta_r) / (1 - y / C_y)
+                 = tan(delta_r) / (1 + y (tan(delta_r) - tan(delta_f)) / L),
 
-so the inner wheel turns more than delta_r and the outer less. Each rear wheel then has its
+so the inner wheel turns more than delta_r and the outer less (``delta_f = 0``: the paper's
+``tan(delta_r) / (1 + y tan(delta_r) / L)``, bit for bit). The front axle stays one bicycle
+wheel at delta_f (this model refines only the rear axle). Each rear wheel then has its
 own velocity ``v_Q - omega y a1``, slip angle, normal load (the lateral transfer across the
 axle, ``core.loads``: ``W_r/2 -+ F_y H / b``, the wheel on the side the lateral force points to
 being the inner one), load-scaled steady force, relaxed lateral force (a state of its own),
@@ -30,12 +34,13 @@ from ssm_vehicle_sim.core.physical import PhysicalBody, _circle
 from ssm_vehicle_sim.core.tyre import DEG_PER_RAD
 
 
-def wheel_steer(steer_cos: float, steer_sin: float, y: float,
-                wheelbase: float) -> tuple[float, float]:
+def wheel_steer(steer_cos: float, steer_sin: float, y: float, wheelbase: float,
+                front_tan: float = 0.0) -> tuple[float, float]:
     """``(cos, sin)`` of the Ackermann angle of a rear wheel at ``y`` [m] (left positive)
-    for the bicycle angle given by its cos/sin: ``tan d_i = tan d / (1 + y tan d / L)``."""
+    for the bicycle angle given by its cos/sin and the front angle's tangent ``front_tan``:
+    ``tan d_i = tan d / (1 + y (tan d - tan d_f) / L)``."""
     t = steer_sin / steer_cos
-    ti = t / (1.0 + y * t / wheelbase)
+    ti = t / (1.0 + y * (t - front_tan) / wheelbase)
     c = 1.0 / math.sqrt(1.0 + ti * ti)
     return c, ti * c
 
@@ -55,15 +60,17 @@ class AckermannBody(PhysicalBody):
         return (0.0, 0.0, 0.0)
 
     def _forces(self, state: State, cd: float, sd: float, drive: float,
-                lat: tuple[float, ...]) -> tuple:
+                lat: tuple[float, ...], fd: float = 1.0, gd: float = 0.0) -> tuple:
         """As :meth:`PhysicalBody._forces`, the rear axle as two wheels."""
         f_lat, left_lat, right_lat = lat
         _, _, th, vx, vy, w = state
         c, s = math.cos(th), math.sin(th)
         cr, sr = c * cd - s * sd, s * cd + c * sd
+        cf, sf = c * fd - s * gd, s * fd + c * gd
+        front_tan = gd / fd
         lf, lr, eps, L = self.l_f, self.l_r, self.eps, self.wheelbase
         px, py = vx - w * lf * s, vy + w * lf * c
-        p_long, p_lat = px * c + py * s, -px * s + py * c
+        p_long, p_lat = px * cf + py * sf, -px * sf + py * cf
         beta_f = math.atan2(p_lat, max(abs(p_long), eps))
         qx, qy = vx + w * lr * s, vy - w * lr * c
         q_long, q_lat = qx * cr + qy * sr, -qx * sr + qy * cr
@@ -77,14 +84,14 @@ class AckermannBody(PhysicalBody):
         # the wheels: Ackermann angle (body frame), heading (course frame), velocity, slip
         wheels = []
         for y, w_lat in ((self.half_tread, left_lat), (-self.half_tread, right_lat)):
-            ci, si = wheel_steer(cd, sd, y, L)
+            ci, si = wheel_steer(cd, sd, y, L, front_tan)
             hx, hy = c * ci - s * si, s * ci + c * si
             vwx, vwy = qx - w * y * c, qy - w * y * s
             along, across = vwx * hx + vwy * hy, -vwx * hy + vwy * hx
             beta = math.atan2(across, max(abs(along), eps))
             wheels.append((y, w_lat, ci, si, hx, hy, along, beta))
         # longitudinal transfer from the demand along a1 (half the drive on each wheel)
-        f_body_long = fx_f + sum(0.5 * fx_r * ci - wl * si for _, wl, ci, si, *_ in wheels)
+        f_body_long = fx_f * fd - f_lat * gd + sum(0.5 * fx_r * ci - wl * si for _, wl, ci, si, *_ in wheels)
         dw = f_body_long * self.cg_height / L
         w_f, w_r = self.static_front - dw, self.static_rear + dw
         w_f = w_f if w_f > 0.0 else 0.0
@@ -98,7 +105,7 @@ class AckermannBody(PhysicalBody):
         lim_f = self.front_mu * w_f
         uf, xf, slide_f = _circle(f_lat, fx_f, lim_f)
         beta_max = self.rear_tyre.beta_fit_max / DEG_PER_RAD
-        ffx, ffy = xf * c - uf * s, xf * s + uf * c
+        ffx, ffy = xf * cf - uf * sf, xf * sf + uf * cf
         frx = fry = 0.0
         torque = lf * (c * ffy - s * ffx)
         targets, speeds = [ss_f], [p_long]
@@ -121,14 +128,16 @@ class AckermannBody(PhysicalBody):
                 tuple(speeds), (beta_f, beta_r, uf, ur, xr, q_long, w_f, w_r, lim_f,
                                 self.rear_mu * w_r, slide_f, slide_r, px, py, qx, qy))
 
-    def wheel_slips(self, state: State, steer_cos: float, steer_sin: float) -> tuple[float, float]:
-        """Slip angles of the left and right rear wheels at ``state`` [rad]."""
+    def wheel_slips(self, state: State, steer_cos: float, steer_sin: float,
+                    front_tan: float = 0.0) -> tuple[float, float]:
+        """Slip angles of the left and right rear wheels at ``state`` [rad] (``front_tan``:
+        tan delta_f)."""
         _, _, th, vx, vy, w = state
         c, s = math.cos(th), math.sin(th)
         qx, qy = vx + w * self.l_r * s, vy - w * self.l_r * c
         out = []
         for y in (self.half_tread, -self.half_tread):
-            ci, si = wheel_steer(steer_cos, steer_sin, y, self.wheelbase)
+            ci, si = wheel_steer(steer_cos, steer_sin, y, self.wheelbase, front_tan)
             hx, hy = c * ci - s * si, s * ci + c * si
             vwx, vwy = qx - w * y * c, qy - w * y * s
             along, across = vwx * hx + vwy * hy, -vwx * hy + vwy * hx

@@ -1,14 +1,14 @@
-"""Camera-arm servo with rotary encoder, and the rear steering RC servo with dead time.
+"""Camera-arm servo with rotary encoder, and the steering RC servos (rear, front) with dead time.
 
-Both servos are a first-order lag towards the target, a rate limit and an angle limit,
+All servos are a first-order lag towards the target, a rate limit and an angle limit,
 advanced once per physics substep ``dt`` by the exact exponential step followed by the rate
 clamp::
 
     a_lag  = target + (a - target) exp(-dt / tau)        (tau = 0: a_lag = target)
     a_next = a + clamp(a_lag - a, -rate_max dt, +rate_max dt),  then |a_next| <= max_angle
 
-The plant holds the resulting angle constant over the RK4 step of that substep. The
-steering servo sees its targets through a dead time (a FIFO of ``(due time [ns], target)``),
+The plant holds the resulting angle constant over the RK4 step of that substep. A
+steering servo (:class:`SteeringServo`: rear ``delta_r``, front ``delta_f``) sees its targets through a dead time (a FIFO of ``(due time [ns], target)``),
 the arm angle is measured by an incremental encoder (quantised to ``2 pi / counts``).
 """
 from __future__ import annotations
@@ -17,7 +17,8 @@ import math
 from collections import deque
 
 from ssm_vehicle_sim.core.errors import SimError
-from ssm_vehicle_sim.core.params import ArmServoParams, SteerServoParams
+from ssm_vehicle_sim.core.actuator_params import (ArmServoParams, FrontSteerServoParams,
+                                                   SteerServoParams)
 
 
 class LaggedServo:
@@ -131,10 +132,12 @@ class CameraArm:
         return quantise(self.servo.angle, self.resolution)
 
 
-class RearSteering:
-    """Rear steering RC servo: dead time, then lag, rate and angle limits."""
+class SteeringServo:
+    """A steering RC servo (rear: ``steer_servo``, front: ``front_steer_servo``): dead time,
+    then lag, rate and angle limits; the measured angle quantised to ``sensor_resolution``."""
 
-    def __init__(self, params: SteerServoParams, dt: float, angle: float = 0.0) -> None:
+    def __init__(self, params: SteerServoParams | FrontSteerServoParams, dt: float,
+                 angle: float = 0.0) -> None:
         self.servo = LaggedServo(params.time_constant, params.rate_limit, params.max_angle, dt, angle)
         self.line = DeadTimeLine(int(round(params.dead_time * 1e9)), self.servo.target)
         self.resolution = params.sensor_resolution
@@ -150,10 +153,14 @@ class RearSteering:
 
     @property
     def angle(self) -> float:
-        """True rear steering angle delta_r [rad] (CCW positive: wheels pointing left)."""
+        """True steering angle [rad] (CCW positive: wheels pointing left)."""
         return self.servo.angle
 
     @property
     def measured_angle(self) -> float:
         """Reported steering angle [rad] (the true one unless ``sensor_resolution`` > 0)."""
         return quantise(self.servo.angle, self.resolution)
+
+
+RearSteering = SteeringServo
+"""The rear steering servo (delta_r), the paper's."""

@@ -76,7 +76,8 @@ class BodyStepper:
                               dt.brake_force, dt.brake_eps2))
 
     def step(self, state: State, steer_cos: float, steer_sin: float, drive: float, mu_s: float,
-             mu_f: float, kinetic_force: float, h: float) -> State:
+             mu_f: float, kinetic_force: float, h: float, front_cos: float = 1.0,
+             front_sin: float = 0.0) -> State:
         """State after one RK4 step of ``h`` [s] from ``state`` under constant inputs.
 
         Args:
@@ -88,16 +89,19 @@ class BodyStepper:
             mu_f: rear cornering compensation of the friction case.
             kinetic_force: D_r = W_r mu_k of the friction case [N].
             h: step length [s].
+            front_cos: cos(delta_f) of the true front steering angle (1: not steered).
+            front_sin: sin(delta_f).
 
         The arguments are the fields of ``dynamics.Inputs``; the result equals
         ``rk4_step(lambda y: dynamics.derivative(y, Inputs(...)), state, h)`` bit for bit.
         """
         tyres = self.tyres
         return self.substep(state, steer_cos, steer_sin, drive, 0, h,
-                            (-tyres * mu_s, -tyres * mu_f, kinetic_force))
+                            (-tyres * mu_s, -tyres * mu_f, kinetic_force), front_cos, front_sin)
 
     def substep(self, state: State, steer_cos: float, steer_sin: float, drive: float,
-                t_ns: int, h: float, gains: Gains | None = None) -> State:
+                t_ns: int, h: float, gains: Gains | None = None, front_cos: float = 1.0,
+                front_sin: float = 0.0) -> State:
         """One plant substep starting at ``t_ns`` [ns]: decide the friction case, then RK4.
 
         Equal to ``beta_r = dynamics.rear_slip(state, steer_cos, steer_sin)``,
@@ -109,6 +113,7 @@ class BodyStepper:
          f4, f3, f2, f1, f_max, f_sat, r4, r3, r2, r1, r_max, r_sat,
          duty, stall, rpm_per_speed, no_load, brake, brake_eps2) = self._constants
         cd, sd = steer_cos, steer_sin
+        fd, gd = front_cos, front_sin
         decide = gains is None
         front_gain = rear_gain = kinetic_force = 0.0
         if gains is not None:
@@ -149,10 +154,11 @@ class BodyStepper:
                 case = self.friction.update(t_ns, self._grip_gain * u_rear, beta_r)  # type: ignore[union-attr]
                 front_gain, rear_gain, kinetic_force = self._case_gains[case]
             u_r = rear_gain * u_rear
-            # front axle: velocity, slip angle, cornering force along a2
+            # front axle: velocity, slip angle, cornering force along n_lat_f
+            cf, sf = c * fd - s * gd, s * fd + c * gd
             wl = sw * lf
             px, py = svx - wl * s, svy + wl * c
-            p_long, p_lat = px * c + py * s, py * c - px * s        # = -px * s + py * c
+            p_long, p_lat = px * cf + py * sf, py * cf - px * sf    # = -px * sf + py * cf
             along = abs(p_long)
             if eps > along:
                 along = eps
@@ -163,11 +169,11 @@ class BodyStepper:
             else:
                 u = (((f4 * b + f3) * b + f2) * b + f1) * b
             u_f = front_gain * (-u if bd < 0.0 else u)
-            ffx, ffy = -u_f * s, u_f * c
+            ffx, ffy = -u_f * sf, u_f * cf
             if front_rolling:
                 roll = neg_front_rolling * p_long / sqrt(p_long * p_long + feps2)
-                ffx += roll * c
-                ffy += roll * s
+                ffx += roll * cf
+                ffy += roll * sf
             # rear axle forces: drive along n_long_r, cornering along n_lat_r, kinetic friction
             if motor_on:                        # DriveTrain.force, inlined
                 f_long = stall * (duty_drive - q_long * rpm_per_speed / no_load)

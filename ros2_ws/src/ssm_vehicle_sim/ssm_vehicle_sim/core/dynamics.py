@@ -5,8 +5,9 @@ State ``(x, y, theta, vx, vy, omega)``: CG position [m] and heading [rad] in the
 ``a1 = (cos th, sin th)``, ``a2 = (-sin th, cos th)``; front axle ``P = CG + l_f a1``, rear axle
 ``Q = CG - l_r a1``; ``v_P = v + omega l_f a2``, ``v_Q = v - omega l_r a2``.
 
-The front wheels are not steered (heading ``theta``); the rear wheels point along
-``theta + delta_r``. For an axle with wheel heading ``psi``: ``n_long = (cos psi, sin psi)``,
+The front wheels point along ``theta + delta_f`` (0 for the paper's car: a front target of 0
+keeps the front servo at exactly 0, and ``cos 0 = 1``, ``sin 0 = 0`` leave every product
+unchanged), the rear wheels along ``theta + delta_r``. For an axle with wheel heading ``psi``: ``n_long = (cos psi, sin psi)``,
 ``n_lat = (-sin psi, cos psi)``, slip angle ``beta = atan2(v.n_lat, max(|v.n_long|, eps))``.
 
 Forces: front cornering ``U_f n_lat_f``; rear drive ``F n_long_r``, rear cornering
@@ -40,6 +41,8 @@ class Inputs(NamedTuple):
         mu_s: front cornering compensation of the friction case.
         mu_f: rear cornering compensation of the friction case.
         kinetic_force: D_r = W_r mu_k of the friction case [N].
+        front_cos: cos(delta_f) of the true front steering angle (1: not steered).
+        front_sin: sin(delta_f) (0: not steered).
     """
 
     steer_cos: float
@@ -48,6 +51,8 @@ class Inputs(NamedTuple):
     mu_s: float
     mu_f: float
     kinetic_force: float
+    front_cos: float = 1.0
+    front_sin: float = 0.0
 
 
 class Evaluation(NamedTuple):
@@ -58,7 +63,7 @@ class Evaluation(NamedTuple):
     alpha: float            # yaw acceleration [rad/s^2]
     front_slip: float       # beta_f [rad]
     rear_slip: float        # beta_r [rad]
-    front_lateral: float    # U_f along n_lat of the front wheels [N]
+    front_lateral: float    # U_f along n_lat_f of the front wheels [N]
     rear_lateral: float     # U_r along n_lat of the rear wheels [N]
     drive_force: float      # F along n_long of the rear wheels [N] (motor or brake)
     rear_friction: float    # magnitude of the rear kinetic friction [N]
@@ -115,19 +120,21 @@ class VehicleDynamics:
         c, s = math.cos(th), math.sin(th)
         cd, sd = inp.steer_cos, inp.steer_sin
         cr, sr = c * cd - s * sd, s * cd + c * sd       # rear wheel heading n_long_r
+        fd, gd = inp.front_cos, inp.front_sin
+        cf, sf = c * fd - s * gd, s * fd + c * gd       # front wheel heading n_long_f
         lf, lr, eps = self.l_f, self.l_r, self.slip_eps
         tyres = self.tyres
 
-        # front axle: velocity, slip, cornering force along a2
+        # front axle: velocity, slip, cornering force along n_lat_f
         px, py = vx - w * lf * s, vy + w * lf * c
-        p_long, p_lat = px * c + py * s, -px * s + py * c
+        p_long, p_lat = px * cf + py * sf, -px * sf + py * cf
         beta_f = math.atan2(p_lat, max(abs(p_long), eps))
         u_f = -tyres * inp.mu_s * self.front_tyre.static_force(beta_f * DEG_PER_RAD)
-        ffx, ffy = -u_f * s, u_f * c
+        ffx, ffy = -u_f * sf, u_f * cf
         if self.front_rolling:
             roll = -self.front_rolling * p_long / math.sqrt(p_long * p_long + self.friction_eps2)
-            ffx += roll * c
-            ffy += roll * s
+            ffx += roll * cf
+            ffy += roll * sf
 
         # rear axle: velocity, slip, cornering force along n_lat_r, drive along n_long_r
         qx, qy = vx + w * lr * s, vy - w * lr * c

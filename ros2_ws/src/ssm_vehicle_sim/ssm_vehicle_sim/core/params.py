@@ -20,6 +20,8 @@ from ssm_common import facts
 from ssm_common.params import ParameterError, flatten, from_flat, param
 
 from ssm_vehicle_sim.core import course_file
+from ssm_vehicle_sim.core.actuator_params import (ArmServoParams, FrontSteerServoParams,
+                                                   SteerServoParams)
 from ssm_vehicle_sim.core.course import Course
 from ssm_vehicle_sim.core.errors import CourseError
 from ssm_vehicle_sim.core.path_course import PathCourse
@@ -136,32 +138,6 @@ class MotorParams:
                             'rear axle\'s rolling direction', low=0.0, high=2.0)
     brake_speed_epsilon: float = param(0.02, 'regularisation speed of the brake force direction',
                                        unit='m/s', low=1e-4, high=1.0)
-
-
-@dataclass(frozen=True)
-class ArmServoParams:
-    """Camera arm: position servo behind a reduction gear, angle read by a rotary encoder."""
-
-    time_constant: float = param(0.005, 'first-order lag of the arm angle (0: none)', unit='s',
-                                 low=0.0, high=1.0)
-    rate_limit: float = param(20.0, 'largest arm angular speed', unit='rad/s', low=1e-3)
-    max_angle: float = param(1.2, 'mechanical limit of |arm angle|', unit='rad', low=0.01, high=3.1)
-    encoder_counts: int = param(4096, 'rotary encoder counts per arm revolution (measured angle is '
-                                'quantised to 2 pi / counts)', low=4, high=1 << 24)
-
-
-@dataclass(frozen=True)
-class SteerServoParams:
-    """Rear steering: RC servo with a replaced controller."""
-
-    dead_time: float = param(0.004, 'delay before a steering target reaches the servo (rounded to ns)',
-                             unit='s', low=0.0, high=0.5)
-    time_constant: float = param(0.02, 'first-order lag of the steering angle (0: none)', unit='s',
-                                 low=0.0, high=1.0)
-    rate_limit: float = param(10.0, 'largest steering angular speed', unit='rad/s', low=1e-3)
-    max_angle: float = param(0.6, 'limit of |rear steering angle|', unit='rad', low=0.01, high=1.5)
-    sensor_resolution: float = param(0.0, 'quantisation of the measured steering angle (0: the true '
-                                     'angle is reported)', unit='rad', low=0.0, high=0.1)
 
 
 @dataclass(frozen=True)
@@ -306,6 +282,7 @@ class VehicleSimParams:
     motor: MotorParams = field(default_factory=MotorParams)
     arm_servo: ArmServoParams = field(default_factory=ArmServoParams)
     steer_servo: SteerServoParams = field(default_factory=SteerServoParams)
+    front_steer_servo: FrontSteerServoParams = field(default_factory=FrontSteerServoParams)
     sim: SimParams = field(default_factory=SimParams)
     ros: RosParams = field(default_factory=RosParams)
     initial: InitialParams = field(default_factory=InitialParams)

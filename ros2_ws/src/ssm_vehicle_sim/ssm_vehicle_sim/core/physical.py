@@ -24,7 +24,8 @@ model), at every RK4 stage (docs/PHYSICS.md section 10):
 
 The loads are computed from the force *demand* of the stage (before the circle), which keeps
 the quasi-static transfer explicit (no algebraic loop); when an axle slides the transfer is
-that of the demand. Written as plain floats for speed; not fused like ``body_step`` because
+that of the demand. The front wheels point along ``theta + delta_f`` (front steering, issue 15;
+``delta_f = 0`` for the paper's car leaves every product unchanged). Written as plain floats for speed; not fused like ``body_step`` because
 this model is not the default (0.29 ms of CPU per plant step against the paper model's
 0.16 ms, docs/PHYSICS.md section 10).
 """
@@ -110,16 +111,18 @@ class PhysicalBody:
 
     # --- forces at one stage ------------------------------------------------------------
     def _forces(self, state: State, cd: float, sd: float, drive: float,
-                lat: tuple[float, ...]) -> tuple:
+                lat: tuple[float, ...], fd: float = 1.0, gd: float = 0.0) -> tuple:
         """``(ax, ay, alpha, steady lateral forces, wheel speeds for the relaxation, values
-        for evaluate)`` at one stage, the tuples in the order of :attr:`lateral`."""
+        for evaluate)`` at one stage, the tuples in the order of :attr:`lateral`; ``cd, sd``
+        cos/sin of delta_r, ``fd, gd`` of delta_f (1, 0: front not steered)."""
         f_lat, r_lat = lat
         _, _, th, vx, vy, w = state
         c, s = math.cos(th), math.sin(th)
         cr, sr = c * cd - s * sd, s * cd + c * sd
+        cf, sf = c * fd - s * gd, s * fd + c * gd
         lf, lr, eps = self.l_f, self.l_r, self.eps
         px, py = vx - w * lf * s, vy + w * lf * c
-        p_long, p_lat = px * c + py * s, -px * s + py * c
+        p_long, p_lat = px * cf + py * sf, -px * sf + py * cf
         beta_f = math.atan2(p_lat, max(abs(p_long), eps))
         qx, qy = vx + w * lr * s, vy - w * lr * c
         q_long, q_lat = qx * cr + qy * sr, -qx * sr + qy * cr
@@ -132,7 +135,7 @@ class PhysicalBody:
         if self.rear_rolling:
             fx_r -= self.rear_rolling * q_long / math.sqrt(q_long * q_long + self.feps2)
         # quasi-static longitudinal transfer from the demand along the body axis a1
-        f_body_long = fx_f + fx_r * cd - r_lat * sd
+        f_body_long = fx_f * fd - f_lat * gd + fx_r * cd - r_lat * sd
         dw = f_body_long * self.cg_height / self.wheelbase
         w_f, w_r = self.static_front - dw, self.static_rear + dw
         w_f = w_f if w_f > 0.0 else 0.0
@@ -147,7 +150,7 @@ class PhysicalBody:
         slide_f = slide_f or abs(beta_f) >= beta_max
         slide_r = slide_r or abs(beta_r) >= self.rear_tyre.beta_fit_max / DEG_PER_RAD
         # force vectors in the course frame and the accelerations
-        ffx, ffy = xf * c - uf * s, xf * s + uf * c
+        ffx, ffy = xf * cf - uf * sf, xf * sf + uf * cf
         frx, fry = xr * cr - ur * sr, xr * sr + ur * cr
         m = self.mass
         torque = lf * (c * ffy - s * ffx) - lr * (c * fry - s * frx)
@@ -156,9 +159,10 @@ class PhysicalBody:
                                    slide_f, slide_r, px, py, qx, qy))
 
     def _derivative(self, state: State, lat: tuple[float, ...], cd: float, sd: float,
-                    drive: float) -> tuple[float, float, float, tuple[float, ...]]:
+                    drive: float, fd: float = 1.0,
+                    gd: float = 0.0) -> tuple[float, float, float, tuple[float, ...]]:
         """``(ax, ay, alpha, dF/dt of each lateral state)`` at a stage."""
-        e = self._forces(state, cd, sd, drive, lat)
+        e = self._forces(state, cd, sd, drive, lat, fd, gd)
         eps, sigma = self.eps, self.sigma
         rates = tuple((abs(v) if abs(v) > eps else eps) / sigma * (target - f)
                       for v, target, f in zip(e[4], e[3], lat))
@@ -166,22 +170,27 @@ class PhysicalBody:
 
     # --- the plant's interface -------------------------------------------------------------
     def substep(self, state: State, steer_cos: float, steer_sin: float, drive: float,
-                t_ns: int, h: float) -> State:
+                t_ns: int, h: float, gains: None = None, front_cos: float = 1.0,
+                front_sin: float = 0.0) -> State:
         """One RK4 step of ``h`` [s] of the body and the two lateral force states (``t_ns``
-        is not used: nothing here depends on time; same signature as ``BodyStepper``)."""
+        and ``gains`` are not used: nothing here depends on time or friction cases; same
+        signature as ``BodyStepper.substep``)."""
         x, y, th, vx, vy, w = state
         lat = self.lateral
         h2 = 0.5 * h
         d = self._derivative
-        k1 = d(state, lat, steer_cos, steer_sin, drive)
+        k1 = d(state, lat, steer_cos, steer_sin, drive, front_cos, front_sin)
         s2 = (x + h2 * vx, y + h2 * vy, th + h2 * w, vx + h2 * k1[0], vy + h2 * k1[1], w + h2 * k1[2])
-        k2 = d(s2, tuple(f + h2 * r for f, r in zip(lat, k1[3])), steer_cos, steer_sin, drive)
+        k2 = d(s2, tuple(f + h2 * r for f, r in zip(lat, k1[3])), steer_cos, steer_sin, drive,
+               front_cos, front_sin)
         s3 = (x + h2 * s2[3], y + h2 * s2[4], th + h2 * s2[5],
               vx + h2 * k2[0], vy + h2 * k2[1], w + h2 * k2[2])
-        k3 = d(s3, tuple(f + h2 * r for f, r in zip(lat, k2[3])), steer_cos, steer_sin, drive)
+        k3 = d(s3, tuple(f + h2 * r for f, r in zip(lat, k2[3])), steer_cos, steer_sin, drive,
+               front_cos, front_sin)
         s4 = (x + h * s3[3], y + h * s3[4], th + h * s3[5],
               vx + h * k3[0], vy + h * k3[1], w + h * k3[2])
-        k4 = d(s4, tuple(f + h * r for f, r in zip(lat, k3[3])), steer_cos, steer_sin, drive)
+        k4 = d(s4, tuple(f + h * r for f, r in zip(lat, k3[3])), steer_cos, steer_sin, drive,
+               front_cos, front_sin)
         h6 = h / 6.0
         self.lateral = tuple(f + h6 * (a + 2.0 * (b + c) + e)
                              for f, a, b, c, e in zip(lat, k1[3], k2[3], k3[3], k4[3]))
@@ -193,10 +202,11 @@ class PhysicalBody:
                 w + h6 * (k1[2] + 2.0 * (k2[2] + k3[2]) + k4[2]))
 
     def evaluate(self, state: State, steer_cos: float, steer_sin: float,
-                 drive: float) -> PhysicalEvaluation:
+                 drive: float, front_cos: float = 1.0,
+                 front_sin: float = 0.0) -> PhysicalEvaluation:
         """Accelerations, delivered forces, loads and limits at ``state`` with the present
         lateral force states."""
-        e = self._forces(state, steer_cos, steer_sin, drive, self.lateral)
+        e = self._forces(state, steer_cos, steer_sin, drive, self.lateral, front_cos, front_sin)
         ax, ay, alpha = e[0], e[1], e[2]
         (beta_f, beta_r, uf, ur, xr, q_long, w_f, w_r, lim_f, lim_r,
          slide_f, slide_r, px, py, qx, qy) = e[5]
@@ -207,10 +217,12 @@ class PhysicalBody:
                                   q_long, w_f, w_r, lim_f, lim_r, slide_f, slide_r, lifted)
 
     def steady_lateral(self, state: State, steer_cos: float, steer_sin: float,
-                       drive: float) -> tuple[float, ...]:
+                       drive: float, front_cos: float = 1.0,
+                       front_sin: float = 0.0) -> tuple[float, ...]:
         """The steady lateral forces [N] the relaxation drives :attr:`lateral` towards at
         ``state`` (the loads transferred by the present lateral forces)."""
-        return self._forces(state, steer_cos, steer_sin, drive, self.lateral)[3]
+        return self._forces(state, steer_cos, steer_sin, drive, self.lateral, front_cos,
+                            front_sin)[3]
 
     def friction_case(self, evaluation: PhysicalEvaluation) -> int:
         """``friction_case`` to report: 3 (slide) when either axle is at its limit, else 1."""

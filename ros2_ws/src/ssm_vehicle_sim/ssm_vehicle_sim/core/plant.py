@@ -3,13 +3,17 @@
 ``Plant.step(cmd)`` integrates step ``k`` (``[t_k, t_k + 1 ms]``) in ``sim.substeps`` RK4
 substeps of ``sim.physics_step``. In each substep, in this order:
 
-1. the servos move over the substep (steering: the target due after its dead time), and
-   the angles they reach are held constant over the RK4 step;
+1. the servos move over the substep (steering, rear and front: the target due after its
+   dead time), and the angles they reach are held constant over the RK4 step;
 2. the friction case is decided from the state at the start of the substep;
 3. one RK4 step of the body with those inputs.
 
 ``tyre.model = 'physical'`` replaces steps 2-3 by :class:`~ssm_vehicle_sim.core.physical.PhysicalBody`
 (load-scaled curves, friction circles, load transfer, relaxation; no friction cases).
+
+The front steering servo stays idle (not stepped, angle exactly 0) until the first non-zero
+front target arrives: a car that is never steered at the front gives bit for bit the
+results of the paper's car, which has no front servo.
 
 There is no randomness and no dependence on wall time: equal parameters and equal
 commands give bit-identical outputs. ``output()`` reports the state at ``t_k`` with the
@@ -21,7 +25,7 @@ import math
 from dataclasses import dataclass
 
 from ssm_vehicle_sim.core.ackermann import AckermannBody
-from ssm_vehicle_sim.core.actuators import CameraArm, RearSteering
+from ssm_vehicle_sim.core.actuators import CameraArm, SteeringServo
 from ssm_vehicle_sim.core.body_step import BodyStepper
 from ssm_vehicle_sim.core.dynamics import Inputs, State, VehicleDynamics
 from ssm_vehicle_sim.core.errors import CommandError, SimulationDiverged
@@ -85,6 +89,10 @@ class PlantOutput:
     rear_normal_load: float = 0.0      # W_r now [N]
     front_friction_limit: float = 0.0  # largest lateral force the front axle can deliver now [N]
     rear_friction_limit: float = 0.0   # largest lateral force the rear axle can deliver now [N]
+    front_steer_angle: float = 0.0       # measured front steering angle delta_f [rad] (issue 15)
+    front_steer_rate: float = 0.0        # front steering angular speed [rad/s] (model value)
+    front_steer_angle_true: float = 0.0  # true front steering angle [rad]
+    front_steer_target: float = 0.0      # latest front target commanded (before the dead time) [rad]
 
 
 assert not hasattr(PlantOutput, '__post_init__'), '_new_output would skip __post_init__'
@@ -127,7 +135,10 @@ class Plant:
             self.body = BodyStepper(self.dynamics, self.friction, self.rear_load)
         self._paper_limits = PaperLimits(params, self.friction)
         self.arm = CameraArm(params.arm_servo, self.dt, ini.arm_angle)
-        self.steering = RearSteering(params.steer_servo, self.dt, ini.steer_angle)
+        self.steering = SteeringServo(params.steer_servo, self.dt, ini.steer_angle)
+        self.front_steering = SteeringServo(params.front_steer_servo, self.dt)
+        self.front_active = False   # True from the first non-zero front target on
+        self.front_target = 0.0
         self.drive = ini.drive
         self.arm_target = self.arm.servo.target
         self.steer_target = self.steering.servo.target
@@ -159,17 +170,34 @@ class Plant:
             self.arm.command(cmd.arm_target)
             self.steering.command(t0, cmd.steer_target)
             self.arm_target, self.steer_target, self.drive = cmd.arm_target, cmd.steer_target, cmd.drive
+            if cmd.front_target != 0.0:
+                self.front_active = True
+            if self.front_active:
+                self.front_steering.command(t0, cmd.front_target)
+            self.front_target = cmd.front_target
         arm, steering, substep = self.arm, self.steering, self.body.substep
         drive, dt, substep_ns, state = self.drive, self.dt, self.substep_ns, self.state
         cos, sin = math.cos, math.sin
-        for i in range(self.substeps):
-            t = t0 + i * substep_ns
-            steering.advance(t)
-            arm.advance()
-            delta = steering.angle
-            # the friction case from the state at t, then the RK4 step of the body under it:
-            # bit for bit rk4_step(lambda y: dynamics.derivative(y, self.inputs()), state, dt)
-            state = substep(state, cos(delta), sin(delta), drive, t, dt)
+        if self.front_active:
+            front = self.front_steering
+            for i in range(self.substeps):
+                t = t0 + i * substep_ns
+                steering.advance(t)
+                front.advance(t)
+                arm.advance()
+                delta, delta_f = steering.angle, front.angle
+                state = substep(state, cos(delta), sin(delta), drive, t, dt, None,
+                                cos(delta_f), sin(delta_f))
+        else:
+            for i in range(self.substeps):
+                t = t0 + i * substep_ns
+                steering.advance(t)
+                arm.advance()
+                delta = steering.angle
+                # the friction case from the state at t, then the RK4 step of the body under
+                # it: bit for bit rk4_step(lambda y: dynamics.derivative(y, self.inputs()),
+                # state, dt)
+                state = substep(state, cos(delta), sin(delta), drive, t, dt)
         self.state = state
         self._k += 1
         self._output = None
@@ -185,10 +213,11 @@ class Plant:
                                      f'{self.max_speed} m/s at t = {self.t_ns / 1e9:.3f} s')
 
     def inputs(self) -> Inputs:
-        """The inputs the body feels now (true steering angle, drive, current friction case)."""
-        delta = self.steering.angle
+        """The inputs the body feels now (true steering angles, drive, current friction case)."""
+        delta, delta_f = self.steering.angle, self.front_steering.angle
         mu_s, mu_f, mu_k = self.friction.coefficients
-        return Inputs(math.cos(delta), math.sin(delta), self.drive, mu_s, mu_f, mu_k * self.rear_load)
+        return Inputs(math.cos(delta), math.sin(delta), self.drive, mu_s, mu_f, mu_k * self.rear_load,
+                      math.cos(delta_f), math.sin(delta_f))
 
     def output(self) -> PlantOutput:
         """The state at ``t_k`` and the forces there (cached until the next step)."""
@@ -196,8 +225,9 @@ class Plant:
             return self._output
         x, y, th, vx, vy, w = self.state
         if self.physical is not None:
-            delta = self.steering.angle
-            e = self.physical.evaluate(self.state, math.cos(delta), math.sin(delta), self.drive)
+            delta, delta_f = self.steering.angle, self.front_steering.angle
+            e = self.physical.evaluate(self.state, math.cos(delta), math.sin(delta), self.drive,
+                                       math.cos(delta_f), math.sin(delta_f))
             (_, _, _, front_slip, rear_slip, front_lateral, rear_lateral, drive_force, rear_friction,
              front_axle_speed, rear_axle_speed, _, front_load, rear_load, front_limit,
              rear_limit) = e[:16]
@@ -210,7 +240,7 @@ class Plant:
             front_load, rear_load, front_limit, rear_limit = self._paper_limits.at(self.friction)
         c, s = math.cos(th), math.sin(th)
         lf, lr = self.dynamics.l_f, self.dynamics.l_r
-        arm, steer = self.arm, self.steering
+        arm, steer, front = self.arm, self.steering, self.front_steering
         self._output = _new_output(
             t_ns=self.t_ns, x=x, y=y, theta=th, vx=vx, vy=vy, omega=w,
             v_forward=vx * c + vy * s, v_left=-vx * s + vy * c,
@@ -226,5 +256,7 @@ class Plant:
             arm_target=self.arm_target, steer_target=self.steer_target, drive_command=self.drive,
             drift_armed=1 if self.friction.armed else 0,
             front_normal_load=front_load, rear_normal_load=rear_load,
-            front_friction_limit=front_limit, rear_friction_limit=rear_limit)
+            front_friction_limit=front_limit, rear_friction_limit=rear_limit,
+            front_steer_angle=front.measured_angle, front_steer_rate=front.servo.rate,
+            front_steer_angle_true=front.angle, front_steer_target=self.front_target)
         return self._output

@@ -23,6 +23,8 @@ class Command:
         arm_target: camera arm angle target [rad] (CCW positive).
         steer_target: rear steering angle target [rad] (CCW positive).
         drive: drive fraction in [0, 1]; 0 stops the vehicle (motor off, brake on).
+        front_target: front steering angle target [rad] (CCW positive); 0, the default, keeps
+            the front wheels straight (the paper's car).
 
     Raises:
         CommandError: a value is not finite or ``drive`` is outside [0, 1].
@@ -31,9 +33,10 @@ class Command:
     arm_target: float
     steer_target: float
     drive: float
+    front_target: float = 0.0
 
     def __post_init__(self) -> None:
-        for name in ('arm_target', 'steer_target', 'drive'):
+        for name in ('arm_target', 'steer_target', 'drive', 'front_target'):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
                 raise CommandError(f'command {name} = {value!r} is not a finite number')
