@@ -148,11 +148,11 @@ def test_replay_with_the_recorded_parameters_is_identical(run_dir, tmp_path):
 
 def test_replay_with_a_changed_ratio_says_what_differs(run_dir, tmp_path):
     res = subprocess.run(REPLAY + [str(run_dir), '--out', str(tmp_path / 'r15'),
-                                   '--param', 'controller.steer_ratio=-1.5'],
+                                   '--param', 'controller.rear_ratio=-1.5'],
                          capture_output=True, text=True, timeout=120)
     assert res.returncode == 0, res.stderr
     report = json.loads((tmp_path / 'r15' / 'comparison.json').read_text())
-    assert not report['identical'] and report['changed_parameters'] == {'steer_ratio': -1.5}
+    assert not report['identical'] and report['changed_parameters'] == {'rear_ratio': -1.5}
     cmd = report['commands']
     # open loop, the arm law does not involve the ratio: its targets are unchanged, while the
     # steering target is -1.5/-2 of the recorded one wherever the arm is not at 0

@@ -24,7 +24,7 @@ scenario: high_speed
 duration: 1.0
 seeds: [1]
 grid:
-  controller.steer_ratio: [-2.0, -0.5]
+  controller.rear_ratio: [-2.0, -0.5]
   top_speed: [2.0, 3.0]
 stability: {skip_laps: 0}
 """
@@ -109,9 +109,9 @@ def _wait_for_points(out: Path, n: int, proc: subprocess.Popen, timeout: float =
 @pytest.mark.slow
 def test_local_sweep_writes_every_output(local):
     rows = list(csv.DictReader((local / 'results.csv').open()))
-    assert [(r['controller.steer_ratio'], r['top_speed']) for r in rows] == [
+    assert [(r['controller.rear_ratio'], r['top_speed']) for r in rows] == [
         ('-2.0', '2.0'), ('-2.0', '3.0'), ('-0.5', '2.0'), ('-0.5', '3.0')]
-    by = {(r['controller.steer_ratio'], r['top_speed']): r for r in rows}
+    by = {(r['controller.rear_ratio'], r['top_speed']): r for r in rows}
     # the paper's ratio tracks at 2 m/s; -0.5 steers too little, the arm runs to its limit and
     # the tape is lost in the first curve: that point ends early
     assert by[('-2.0', '2.0')]['status'] == 'stable'
@@ -199,10 +199,10 @@ def test_an_unreachable_scheduler_is_named_within_10_s(spec_file, tmp_path):
 
 def test_a_bad_spec_is_one_line_and_exit_2(tmp_path):
     bad = tmp_path / 'bad.yaml'
-    bad.write_text(SPEC.replace('controller.steer_ratio', 'controller.steer_ratoi'))
+    bad.write_text(SPEC.replace('controller.rear_ratio', 'controller.rear_ratoi'))
     r = _sweep(bad, tmp_path / 'sweep')
     assert r.returncode == 2
-    assert r.stderr.count('\n') == 1 and "did you mean 'controller.steer_ratio'" in r.stderr
+    assert r.stderr.count('\n') == 1 and "did you mean 'controller.rear_ratio'" in r.stderr
     assert not (tmp_path / 'sweep').exists()
 
 

@@ -35,16 +35,48 @@ def test_tape_left_turns_the_arm_left_and_steers_minus_two_arm():
 
 
 def test_gains_ratio_and_limits():
-    ctl = SsmController(ControllerParams(kp=0.5, steer_ratio=-3.0, arm_limit=0.1, steer_limit=0.2))
+    ctl = SsmController(ControllerParams(kp=0.5, rear_ratio=-3.0, arm_limit=0.1, steer_limit=0.2))
     out = ctl.on_frame(0, LEFT, 0.0, 0.0)
     assert out.command.arm_target == pytest.approx(0.5 * B10, abs=1e-3)
     out = ctl.on_frame(MS, LEFT, 0.09, 0.0)
     assert out.command.arm_target == 0.1                                   # clamped
     assert out.command.steer_target == pytest.approx(-0.2)                 # -3 x 0.09 clamped
-    ctl.set_params(ControllerParams(kp=1.0, steer_ratio=-1.0))            # dynamic change
+    ctl.set_params(ControllerParams(kp=1.0, rear_ratio=-1.0))            # dynamic change
     out = ctl.on_frame(2 * MS, LEFT, 0.0, 0.0)
     assert out.command.arm_target == pytest.approx(B10, abs=1e-3)
     assert ctl.on_frame(3 * MS, CENTRE, 0.2, 0.0).command.steer_target == pytest.approx(-0.2)
+
+
+def test_paper_car_leaves_the_front_axle_straight():
+    """front_ratio = 0 (the default): the front target is exactly 0 whatever the arm does."""
+    ctl = SsmController(ControllerParams())
+    for k, arm in enumerate((0.0, 0.05, -0.3, 0.7)):
+        assert ctl.on_frame(k * MS, LEFT, arm, 0.0).command.front_target == 0.0
+
+
+@pytest.mark.parametrize('front_ratio, rear_ratio', [(2 / 3, 0.0), (0.5, -0.5), (0.0, -2.0)])
+def test_each_axle_follows_its_own_ratio_of_the_measured_arm(front_ratio, rear_ratio):
+    """front = front_ratio x arm, rear = rear_ratio x arm (the three mechanisms'
+    ratios of docs/PHYSICS.md section 12), each clamped to its own limit."""
+    ctl = SsmController(ControllerParams(front_ratio=front_ratio, rear_ratio=rear_ratio,
+                                         front_steer_limit=0.3, steer_limit=0.2))
+    c = ctl.on_frame(0, LEFT, 0.06, 0.0).command
+    assert c.front_target == pytest.approx(front_ratio * 0.06, abs=1e-15)
+    assert c.steer_target == pytest.approx(rear_ratio * 0.06, abs=1e-15)
+    c = ctl.on_frame(MS, LEFT, 0.8, 0.0).command                # both beyond their limits
+    assert c.front_target == pytest.approx(min(0.3, front_ratio * 0.8))
+    assert c.steer_target == pytest.approx(max(-0.2, rear_ratio * 0.8))
+
+
+def test_lost_tape_holds_the_front_target_too():
+    ctl = SsmController(ControllerParams(front_ratio=0.5, rear_ratio=-0.5))
+    ctl.on_frame(0, LEFT, 0.1, 0.0)
+    for t in range(1, 52):
+        out = ctl.on_frame(t * MS, NONE, 0.4, 0.0)
+    assert ctl.state == 'lost' and out.command.drive == 0.0
+    assert out.command.front_target == pytest.approx(0.2)     # 0.5 x 0.4, the last before lost
+    out = ctl.on_frame(52 * MS, NONE, -0.3, 0.0)
+    assert out.command.front_target == pytest.approx(0.2) and out.command.steer_target == pytest.approx(-0.2)
 
 
 def test_derivative_term_is_filtered_bearing_rate():

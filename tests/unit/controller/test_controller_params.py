@@ -23,19 +23,19 @@ def test_mounting_and_fallback_intrinsics_equal_the_camera_defaults():
 
 def test_gains_and_ratio_are_dynamic_mounting_is_not():
     dynamic = {q.name for q in iter_params(ControllerParams) if q.spec.dynamic}
-    assert {'kp', 'kd', 'ki', 'steer_ratio'} <= dynamic
+    assert {'kp', 'kd', 'ki', 'rear_ratio'} <= dynamic
     assert not {'camera_height', 'look_ahead', 'focal_px', 'lost_timeout'} & dynamic
 
 
 def test_ssm_defaults():
     p = ControllerParams()
-    assert p.steer_ratio == -2.0 and p.kp == 1.0
+    assert p.rear_ratio == -2.0 and p.kp == 1.0
     assert p.lost_timeout == 0.05 and p.log_period == 0.01
 
 
 @pytest.mark.parametrize('values, name', [
-    ({'steer_ratio': 0.5}, 'steer_ratio'),
-    ({'steer_ratio': -4.5}, 'steer_ratio'),
+    ({'rear_ratio': 0.5}, 'rear_ratio'),
+    ({'rear_ratio': -4.5}, 'rear_ratio'),
     ({'detect.threshold_mode': 'adaptive'}, 'detect.threshold_mode'),
     ({'detect.min_stripe_px': 50, 'detect.max_stripe_px': 40}, 'detect.min_stripe_px'),
     ({'cx': 200.0}, 'principal point'),

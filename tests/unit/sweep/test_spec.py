@@ -17,20 +17,20 @@ def spec(**kw):
 
 
 def test_grid_is_cartesian_in_key_order_with_seeds_innermost():
-    s = spec(seeds=[1, 2], grid={'controller.steer_ratio': [-1.0, -2.0],
+    s = spec(seeds=[1, 2], grid={'controller.rear_ratio': [-1.0, -2.0],
                                  'controller.kp': [0.5, 1.0, 1.5]})
-    assert s.columns == ['controller.steer_ratio', 'controller.kp']
-    got = [(p.values['controller.steer_ratio'], p.values['controller.kp'], p.seed) for p in s.points]
+    assert s.columns == ['controller.rear_ratio', 'controller.kp']
+    got = [(p.values['controller.rear_ratio'], p.values['controller.kp'], p.seed) for p in s.points]
     assert got == [(r, k, seed) for r in (-1.0, -2.0) for k in (0.5, 1.0, 1.5) for seed in (1, 2)]
     assert [p.index for p in s.points] == list(range(12))
     p = s.points[3]   # ratio -1, kp 1.0, seed 2
-    assert p.resolved['controller'].steer_ratio == -1.0 and p.resolved['controller'].kp == 1.0
+    assert p.resolved['controller'].rear_ratio == -1.0 and p.resolved['controller'].kp == 1.0
     assert p.resolved['camera'].seed == 2 and p.resolved['mocap'].seed == 2
     assert p.resolved['vehicle_sim'].sim.duration == 1.0 and p.resolved['vehicle_sim'].sim.laps == 0
 
 
 def test_together_zips_its_lists_into_one_axis():
-    s = spec(grid={'controller.steer_ratio': [-1.0, -2.0]},
+    s = spec(grid={'controller.rear_ratio': [-1.0, -2.0]},
              together=[{'vehicle_sim.motor.drive_duty': [0.5, 1.0],
                         'vehicle_sim.initial.speed': [1.0, 2.0]}])
     pairs = [(p.values['vehicle_sim.motor.drive_duty'], p.values['vehicle_sim.initial.speed'])
@@ -56,11 +56,11 @@ def test_top_speed_sets_no_load_speed_from_the_motor_formula():
 
 
 @pytest.mark.parametrize('raw, words', [
-    ({'grid': {'controller.steer_ratoi': [-1.0]}}, ["unknown parameter 'controller.steer_ratoi'",
-                                                    "did you mean 'controller.steer_ratio'"]),
-    ({'grid': {'controller.steer_ratio': [-1.0, 0.5]}}, ['controller.steer_ratio: 0.5 is out of range',
+    ({'grid': {'controller.rear_ratoi': [-1.0]}}, ["unknown parameter 'controller.rear_ratoi'",
+                                                    "did you mean 'controller.rear_ratio'"]),
+    ({'grid': {'controller.rear_ratio': [-1.0, 0.5]}}, ['controller.rear_ratio: 0.5 is out of range',
                                                          'allowed [-4, 0]']),
-    ({'grid': {'controller.steer_ratio': []}}, ['controller.steer_ratio: empty axis']),
+    ({'grid': {'controller.rear_ratio': []}}, ['controller.rear_ratio: empty axis']),
     ({'grid': {'controller.kp': ['high']}}, ["'high' is not a number", 'needs numbers']),
     ({'grid': {'vehicle_sim.friction.model': ['static']}}, ["unknown parameter 'vehicle_sim.friction.model'"]),
     ({'grid': {'sim.control_latency_steps': [1]}}, ["unknown parameter 'sim.control_latency_steps'",
@@ -120,7 +120,7 @@ def test_point_id_is_a_hash_of_the_resolved_parameters_and_seed():
 
 def test_params_yaml_is_a_scenario_that_resolves_to_the_same_point(tmp_path):
     from ssm_sweep.spec import point_id, scenario_yaml
-    p = spec(grid={'look_ahead': [0.3]}, set={'controller.steer_ratio': -2.5}, seeds=[4]).points[0]
+    p = spec(grid={'look_ahead': [0.3]}, set={'controller.rear_ratio': -2.5}, seeds=[4]).points[0]
     f = tmp_path / 'params.yaml'
     f.write_text(scenario_yaml(p.resolved))
     again = parse({'scenario': str(f), 'duration': 1.0, 'seeds': [4],
@@ -129,7 +129,7 @@ def test_params_yaml_is_a_scenario_that_resolves_to_the_same_point(tmp_path):
 
 
 def test_key_lookup_knows_node_parameters_and_shared_facts():
-    assert keys.lookup('controller.steer_ratio').range_text() == '[-4, 0]'
+    assert keys.lookup('controller.rear_ratio').range_text() == '[-4, 0]'
     assert keys.lookup('look_ahead').targets == (('/**', 'look_ahead'),)
     assert keys.lookup('look_ahead').range_text() == '[0.05, 2] m'
     assert keys.lookup('vehicle_sim.sim.control_latency_steps').integer

@@ -127,7 +127,8 @@ class HeadlessLoop:
             # controller node: frame + joint_states paired by stamp
             c = self.controller.on_frame(t, frame, arm, steer).command
             # JointState.position holds doubles: the node's float() conversion
-            cmd = Command(float(c.arm_target), float(c.steer_target), float(c.drive))
+            cmd = Command(float(c.arm_target), float(c.steer_target), float(c.drive),
+                          float(c.front_target))
             self.schedule.add(t // STEP_NS, cmd)
             r.commands += 1
         # mocap node

@@ -9,8 +9,10 @@ controller:
     derivative_tau: 0.003   # low-pass time constant of the bearing rate [s] (dynamic)
     integral_limit: 0.1     # largest |ki * integral| [rad] (dynamic)
     arm_limit: 0.8          # largest |arm target| [rad]
-    steer_ratio: -2.0       # steer target = ratio x measured arm angle (eq. 1) (dynamic)
+    rear_ratio: -2.0        # rear steer target = ratio x measured arm angle (eq. 1) (dynamic)
+    front_ratio: 0.0        # front steer target = ratio x measured arm angle (0: not steered) (dynamic)
     steer_limit: 0.6        # largest |steer target| [rad]
+    front_steer_limit: 0.6  # largest |front steer target| [rad]
     lost_timeout: 0.05      # no tape for longer than this: hold arm and steering, drive 0 [s]
     resume_frames: 3        # consecutive frames with tape to resume after a stop
     log_period: 0.01        # log records every 10 ms of frame stamps [s]

@@ -7,9 +7,9 @@ each frame is paired with the joint state of the same stamp (lockstep simulation
 ``latest`` the newest joint state is used (a real robot, whose encoder and camera clocks
 differ).
 
-Outputs, per frame: ``/ssm/controller/command`` (JointState: ``camera_arm`` and
-``rear_steer`` position targets [rad], ``rear_drive`` drive fraction 0..1, stamped with the
-frame's stamp); every ``log_period`` of frame stamps ``/ssm/controller/log`` (named
+Outputs, per frame: ``/ssm/controller/command`` (JointState: ``camera_arm``, ``rear_steer``
+and ``front_steer`` position targets [rad], ``rear_drive`` drive fraction 0..1, stamped with
+the frame's stamp); every ``log_period`` of frame stamps ``/ssm/controller/log`` (named
 scalars, as the robot's H8S stores them); on change ``/ssm/controller/state``
 (``tracking`` / ``lost``, transient local). Bad frames and states are refused, counted and
 logged at most once per second.
@@ -27,13 +27,14 @@ from std_msgs.msg import String
 from ssm_common import graph_guard, named_values, qos, raw_cdr, spin
 from ssm_common.pairing import StampPairer
 from ssm_common.ros_params import declare_params, watch_params
+from ssm_common.topics import COMMAND_NAMES
 from ssm_controller.core.errors import ControllerError, ImageError
 from ssm_controller.core.geometry import Intrinsics
 from ssm_controller.core.law import SsmController
 from ssm_controller.core.params import ControllerParams, InputParams
 from ssm_controller.core.record import LOG_FIELDS
 
-COMMAND_JOINTS = ('camera_arm', 'rear_steer', 'rear_drive')
+COMMAND_JOINTS = COMMAND_NAMES  # camera_arm, rear_steer, rear_drive, front_steer
 
 
 def image_array(msg: Image | raw_cdr.ImageData) -> np.ndarray:
@@ -161,7 +162,8 @@ class ControllerNode(Node):
             self._reject(str(exc))
             return
         c = out.command
-        self.pub_cmd.publish(self._cmd.pack(t_ns, (c.arm_target, c.steer_target, c.drive)))
+        self.pub_cmd.publish(self._cmd.pack(t_ns, (c.arm_target, c.steer_target, c.drive,
+                                                   c.front_target)))
         if out.log is not None:
             self.pub_log.publish(self._log.pack(t_ns, out.log.values()))
         if out.state is not None:

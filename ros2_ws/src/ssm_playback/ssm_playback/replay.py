@@ -169,7 +169,7 @@ class ControllerReplay:
             return
         c = out.command
         self.out.commands.append((t_ns, self._cmd.pack(t_ns, (c.arm_target, c.steer_target,
-                                                              c.drive))))
+                                                              c.drive, c.front_target))))
         if out.log is not None:
             self.out.logs.append((t_ns, self._log.pack(t_ns, out.log.values())))
         if out.state is not None:

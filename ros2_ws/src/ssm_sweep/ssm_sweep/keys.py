@@ -3,7 +3,7 @@
 Every key of a spec (``grid``, ``together``, ``set``) is resolved here and nowhere else, so
 that the names stay those of ``./scripts/run --param``:
 
-* ``NODE.PARAM`` (``controller.steer_ratio``, ``vehicle_sim.motor.no_load_speed``): one
+* ``NODE.PARAM`` (``controller.rear_ratio``, ``vehicle_sim.motor.no_load_speed``): one
   parameter of one node of the graph, with that parameter's declared range;
 * a *shared fact*'s own name, without a node (``look_ahead``, the arm length L that camera
   and controller both hold; ``camera_height``, ``vehicle.l_f``, ``course.radius``; see
@@ -33,7 +33,7 @@ class Key:
     """One spec key: what it is called, its unit and range, and the node parameters it sets.
 
     Attributes:
-        name: the name in the spec (``controller.steer_ratio``, ``look_ahead``).
+        name: the name in the spec (``controller.rear_ratio``, ``look_ahead``).
         unit: SI unit (``-`` dimensionless). low, high: inclusive range (None: unbounded).
         integer: the value must be a whole number.
         targets: ``(node, dotted parameter)`` pairs it writes.
@@ -116,7 +116,7 @@ def lookup(name: str) -> Key:
     close = difflib.get_close_matches(name, sorted(keys), n=2, cutoff=0.6)
     hint = f' (did you mean {" or ".join(repr(c) for c in close)}?)' if close else ''
     raise SpecError(f'unknown parameter {name!r}{hint}; keys are NODE.PARAM as for --param '
-                    f'(e.g. controller.steer_ratio), a shared fact\'s own name (e.g. look_ahead) '
+                    f'(e.g. controller.rear_ratio), a shared fact\'s own name (e.g. look_ahead) '
                     f'or {", ".join(DERIVED)}')
 
 

@@ -5,7 +5,7 @@
     seeds: [1]                    # each point runs once per seed
     set: {controller.kp: 1.0}     # fixed values for every point (optional)
     grid:                         # cartesian axes, in this order
-      controller.steer_ratio: [-1.0, -2.0]
+      controller.rear_ratio: [-1.0, -2.0]
     together:                     # zipped axes: the i-th values go together, one axis each
       - {vehicle_sim.motor.drive_duty: [0.5, 1.0], vehicle_sim.initial.speed: [1.0, 2.0]}
     stability: {max_front_error: 0.05}   # the criterion (``criterion.Stability``)

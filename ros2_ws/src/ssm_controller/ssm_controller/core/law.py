@@ -7,13 +7,15 @@ Per frame j (stamp t_j):
   with b the floor bearing of the tape point on the reference row (``geometry``), db/dt
   from consecutive stamps through a first-order low-pass (``derivative_tau``); kp = 1 makes
   the target the arm angle that points the camera at the tape;
-* rear steering, the SSM relation (eq. 1, sign from the paper's conclusion):
-  ``steer_target = clamp(steer_ratio * arm_measured, +-steer_limit)``, steer_ratio = -2;
+* steering, the SSM relation (eq. 1, sign from the paper's conclusion, for the rear axle):
+  ``steer_target = clamp(rear_ratio * arm_measured, +-steer_limit)``, rear_ratio = -2, and
+  ``front_target = clamp(front_ratio * arm_measured, +-front_steer_limit)``, front_ratio = 0
+  (the paper's car; the other mechanisms of docs/PHYSICS.md section 12 set the two ratios);
 * drive fraction 1 while tracking.
 
 A frame without tape within ``lost_timeout`` of the last sighting keeps the last arm target
 (steering still follows the arm). Beyond it (``supervisor``), state ``lost``: arm and
-steering targets are held at their last values and the drive is 0 (stop) until
+steering targets (both axles) are held at their last values and the drive is 0 (stop) until
 ``resume_frames`` consecutive frames see the tape again; the bearing rate restarts from 0.
 
 Time comes only from the integer-ns frame stamps; the same frames give the same outputs
@@ -44,11 +46,13 @@ class ControlCommand:
         arm_target: camera arm angle target [rad], positive to the left (counter-clockwise).
         steer_target: rear steering angle target [rad].
         drive: drive fraction [0..1]; 0 stops the vehicle.
+        front_target: front steering angle target [rad] (0 when ``front_ratio`` is 0).
     """
 
     arm_target: float
     steer_target: float
     drive: float
+    front_target: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -97,6 +101,8 @@ class SsmController:
         self._held_arm = 0.0
         self._last_steer = 0.0
         self._held_steer = 0.0
+        self._last_front = 0.0
+        self._held_front = 0.0
         self._prev_bearing: float | None = None
         self._prev_found_t = 0
         self._rate = 0.0
@@ -144,27 +150,29 @@ class SsmController:
         first = self._last_t is None
         if first:
             self._held_arm = _clamp(arm_measured, p.arm_limit)
-            self._last_steer = _clamp(p.steer_ratio * arm_measured, p.steer_limit)
+            self._last_steer = _clamp(p.rear_ratio * arm_measured, p.steer_limit)
+            self._last_front = _clamp(p.front_ratio * arm_measured, p.front_steer_limit)
         was_lost = self.supervisor.lost
         change = self.supervisor.update(t_ns, det.found)
         if self.supervisor.lost:
             if not was_lost:
-                self._held_steer = self._last_steer
+                self._held_steer, self._held_front = self._last_steer, self._last_front
             self._prev_bearing = None
-            arm_t, steer_t, drive = self._held_arm, self._held_steer, 0.0
+            arm_t, steer_t, front_t, drive = self._held_arm, self._held_steer, self._held_front, 0.0
         else:
             if det.found:
                 self._held_arm = self._arm_law(t_ns, det.bearing, arm_measured)
-            steer_t = _clamp(p.steer_ratio * arm_measured, p.steer_limit)
+            steer_t = _clamp(p.rear_ratio * arm_measured, p.steer_limit)
+            front_t = _clamp(p.front_ratio * arm_measured, p.front_steer_limit)
             arm_t, drive = self._held_arm, 1.0
-        self._last_steer = steer_t
+        self._last_steer, self._last_front = steer_t, front_t
         self._last_t = t_ns
         log = None
         if self.cadence.due(t_ns):
             log = LogRecord(t_ns, steer_t, steer_measured, steer_t - steer_measured, arm_measured, arm_t,
                             det.offset_px, det.bearing, det.quality,
                             1.0 if self.supervisor.lost else 0.0)
-        return ControlOutput(ControlCommand(arm_t, steer_t, drive), log, change, det)
+        return ControlOutput(ControlCommand(arm_t, steer_t, drive, front_t), log, change, det)
 
     def _arm_law(self, t_ns: int, bearing: float, arm_measured: float) -> float:
         """Arm target [rad] from the bearing [rad] of the tape seen in frame ``t_ns``."""

@@ -2,8 +2,10 @@
 
 The SSM law (docs/CAMERA_AND_CONTROL.md): the arm servo loop points the camera at the tape,
 ``arm_target = arm_measured + kp * bearing + kd * d(bearing)/dt + ki * integral(bearing)``,
-and the rear steering follows the measured arm, ``steer_target = steer_ratio * arm_measured``
-(eq. 1 with the sign of the paper's conclusion, -2). The camera mounting and the fallback
+and each steered axle follows the measured arm: ``rear target = rear_ratio * arm_measured``
+(eq. 1 with the sign of the paper's conclusion, -2), ``front target = front_ratio *
+arm_measured`` (0: the paper's car, front not steered; the front-steer and reverse-phase
+four-wheel-steer mechanisms of docs/PHYSICS.md section 12 set it). The camera mounting and the fallback
 intrinsics describe the camera on the robot; they equal the ssm_camera defaults.
 """
 from __future__ import annotations
@@ -75,10 +77,15 @@ class ControllerParams:
                                   low=0.0, high=1.0, dynamic=True)
     arm_limit: float = param(0.8, 'largest magnitude of the arm target', unit='rad', low=0.0,
                              high=1.6)
-    steer_ratio: float = param(-2.0, 'rear steering angle per measured arm angle (eq. 1: -2)', unit='-',
-                               low=-4.0, high=0.0, dynamic=True)
+    rear_ratio: float = param(-2.0, 'rear steering angle per measured arm angle (eq. 1: -2; 0: rear '
+                              'not steered)', unit='-', low=-4.0, high=0.0, dynamic=True)
+    front_ratio: float = param(0.0, 'front steering angle per measured arm angle (0: front not '
+                               'steered, the paper\'s car; docs/PHYSICS.md section 12)', unit='-',
+                               low=0.0, high=4.0, dynamic=True)
     steer_limit: float = param(0.6, 'largest magnitude of the rear steering target', unit='rad',
                                low=0.0, high=1.2)
+    front_steer_limit: float = param(0.6, 'largest magnitude of the front steering target',
+                                     unit='rad', low=0.0, high=1.2)
     lost_timeout: float = param(0.05, 'time without tape after which the vehicle stops and holds',
                                 unit='s', low=0.0, high=5.0)
     resume_frames: int = param(3, 'consecutive frames with tape needed to resume after a stop',
