@@ -32,3 +32,29 @@ def test_headless_odometry_is_bit_identical_to_the_bag(tmp_path, scenario, seed)
         if _bits(a) != _bits(b):
             diff = [f'{n}: bag {x!r} headless {y!r}' for n, x, y in zip(FIELDS, a, b) if x != y]
             pytest.fail(f'odometry {i} (t = {a[0]} ns) differs: ' + '; '.join(diff))
+
+
+def test_front_steering_graph_equals_headless_and_the_bag_carries_front_steer(tmp_path):
+    """The reverse-phase four-wheel-steer SSM (front servo in use): graph and headless loop
+    agree bit for bit; joint_states has front_steer, the command a front_steer target, and
+    the front angle is +1/2, the rear -1/2 of the arm (as measured, after the servos' lag)."""
+    import numpy as np
+    from ssm_bag import joint_states, named_scalars, open_bag
+    duration = 1.5
+    out = tmp_path / 'run'
+    res = run_launcher(['--scenario', 'four_wheel_reverse', '--duration', str(duration),
+                        '--out', str(out), '--no-analysis'])
+    assert res.returncode == 0, res.stderr[-3000:]
+    ros = headless.bag_odometry(out / 'bag')
+    core = headless.run('four_wheel_reverse', duration=duration).odom
+    assert len(ros) == len(core) and all(_bits(a) == _bits(b) for a, b in zip(ros, core))
+    bag = open_bag(out / 'bag')
+    js = joint_states(bag)
+    assert set(js.position) == {'camera_arm', 'rear_steer', 'front_steer'}
+    front, rear = js.position['front_steer'], js.position['rear_steer']
+    assert np.max(np.abs(front)) > 0.1                       # the car steers at the front
+    np.testing.assert_allclose(front, -rear, atol=1e-12)     # twin servos, opposite targets
+    cmd = named_scalars(bag, '/ssm/controller/command')
+    assert np.array_equal(cmd['t_ns'], js.t_ns)             # each command answers its frame
+    np.testing.assert_array_equal(cmd['front_steer'], 0.5 * js.position['camera_arm'])
+    np.testing.assert_array_equal(cmd['rear_steer'], -0.5 * js.position['camera_arm'])

@@ -78,6 +78,10 @@ def fig4_axes(axes: Sequence, run: Run, colour: str | None = None, solo: bool = 
     if run.joints is not None and 'rear_steer' in run.joints.position:
         c.plot(_t(run.joints.t_ns), run.joints.position['rear_steer'] * DEG, lw=1,
                color=colour or 'tab:purple', label='rear steering (measured)' + tag)
+    front_steer = None if run.joints is None else run.joints.position.get('front_steer')
+    if front_steer is not None and np.any(front_steer != 0.0):     # a car steered at the front
+        c.plot(_t(run.joints.t_ns), front_steer * DEG, lw=1, color=colour or 'tab:orange',
+               ls='-' if solo else ':', label='front steering (measured)' + tag)
     if run.tyre is not None:
         t = _t(run.tyre['t_ns'])
         if 'front_slip_angle' in run.tyre:
