@@ -86,3 +86,29 @@ def test_the_bag_names_the_course_and_the_oval_file_as_the_oval():
     assert course_checks.course_facts(CourseParams(file='s_bend')) == {'course.file': 's_bend'}
     plan = _plan(_both('course.file', 's_bend') + ['--duration', '1'])
     assert plan['overrides']['recorder']['custom_data'].startswith('course.file=s_bend,l_f=')
+
+
+def test_a_front_steered_car_is_checked_against_its_own_geometry(tmp_path):
+    """Front-steer SSM (front_ratio 2/3): with the pivot on the steered axle the arm needs
+    about delta_f + asin(L / 2R) (docs/PHYSICS.md 12.3), which reaches the 0.8 rad arm limit
+    near R = 0.440 m, far wider than the rear-steer car's 0.329 m."""
+    course = _hairpins(tmp_path, 0.36)
+    front = ['--scenario', 'front_steer', '--duration', '1']
+    _plan(_both('course.file', course) + ['--duration', '1'])          # the paper's car: fits
+    msg = _refusal(_both('course.file', course) + front)
+    assert 'segment 3 (arc): radius 0.360 m is tighter than the car can steer' in msg, msg
+    assert 'front_ratio 0.6667, rear_ratio 0' in msg and '\n' not in msg
+    r_min = float(msg.split('smallest radius ')[1].split(' m')[0])
+    phi, delta_f, _ = course_checks.steady_angles(0.6667, 0.0, 0.225, 0.225, r_min)
+    assert phi == pytest.approx(0.8, abs=1e-3)                       # the arm limit binds
+    # the closed form of 12.3 (pivot on the tape) is within a degree of the law's steady state
+    assert phi == pytest.approx(math.asin(0.225 / r_min) + math.asin(0.225 / (2 * r_min)), abs=0.02)
+    _plan(_both('course.file', _hairpins(tmp_path, round(r_min + 0.005, 3))) + front)
+
+
+def test_steady_angles_of_the_four_wheel_steer_ssm_are_exact():
+    """Reverse phase, l = L: phi = 2 delta with sin delta = L / 2R at every radius (12.4)."""
+    for radius in (0.3, 0.5, 2.0):
+        phi, delta_f, delta_r = course_checks.steady_angles(0.5, -0.5, 0.225, 0.225, radius)
+        assert delta_f == pytest.approx(math.asin(0.225 / (2 * radius)), abs=1e-9)
+        assert delta_r == -delta_f and phi == pytest.approx(2 * delta_f, abs=1e-9)
