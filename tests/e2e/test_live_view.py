@@ -74,7 +74,7 @@ def test_live_view_advertises_and_forwards_every_topic(tmp_path):
         image = decoded['/ssm/camera/image_raw']
         assert (image.width, image.height, image.encoding) == (128, 128, 'mono8')
         assert decoded['/ssm/controller/state'].data in ('tracking', 'lost')
-        assert list(decoded['/ssm/vehicle/joint_states'].name) == ['camera_arm', 'rear_steer']
+        assert list(decoded['/ssm/vehicle/joint_states'].name) == ['camera_arm', 'rear_steer', 'front_steer']
         code, out, err = stop(proc) if proc.poll() is None else (proc.wait(), '', '')
     finally:
         ensure_stopped(proc)
