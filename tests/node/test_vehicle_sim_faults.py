@@ -122,3 +122,20 @@ def test_nothing_is_published_before_the_start_gate_opens():
         spin_until(ex, lambda: matched(*subs), 'discovery')
         spin_for(ex, 1.0)
         assert not node.started and got == []
+
+
+def test_command_front_steer_is_optional_and_read_by_name():
+    """The command's front_steer target reaches the plant's Command; a command without it
+    (recorded before the front servo existed) means 0; a non-finite one is refused."""
+    from ssm_common import raw_cdr
+    from ssm_vehicle_sim.core.errors import CommandError
+    from ssm_vehicle_sim.node import command_from_cdr
+    writer = raw_cdr.JointStateWriter(('camera_arm', 'rear_steer', 'rear_drive', 'front_steer'))
+    t, cmd = command_from_cdr(writer.pack(3_000_000, (0.1, -0.05, 1.0, 0.05)))
+    assert (t, cmd.arm_target, cmd.steer_target, cmd.drive, cmd.front_target) == (
+        3_000_000, 0.1, -0.05, 1.0, 0.05)
+    old = raw_cdr.JointStateWriter(('rear_steer', 'camera_arm', 'rear_drive'))
+    _, cmd = command_from_cdr(old.pack(0, (-0.05, 0.1, 1.0)))
+    assert (cmd.arm_target, cmd.steer_target, cmd.front_target) == (0.1, -0.05, 0.0)
+    with pytest.raises(CommandError, match='front_target'):
+        command_from_cdr(writer.pack(0, (0.1, -0.05, 1.0, float('nan'))))
