@@ -74,7 +74,7 @@ class _Role:
         self.p_clock, self.p_odom = self.pub('clock', 'clock'), self.pub('odom', 'odom')
         self.p_joints, self.p_tyres = self.pub('joints', 'joint_states'), self.pub('joints', 'tyre_state')
         self.w_clock, self.w_odom = c.ClockWriter(), odom_cdr.OdomWriter('course', 'base_link')
-        self.w_joints = c.JointStateWriter(('camera_arm', 'rear_steer'), velocity=True)
+        self.w_joints = c.JointStateWriter(('camera_arm', 'rear_steer', 'front_steer'), velocity=True)
         self.w_tyres = c.JointStateWriter(tuple(f'channel_{i}' for i in range(10)))
         self.sub('joints', 'command', self._on_command)
         for who in self.progress:
@@ -101,7 +101,7 @@ class _Role:
             t = k * STEPS_NS
             self.p_clock.publish(self.w_clock.pack(t))
             self.p_odom.publish(self.w_odom.pack(t, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 2.0, 0.0, 0.0))
-            self.p_joints.publish(self.w_joints.pack(t, (0.0, 0.0), (0.0, 0.0)))
+            self.p_joints.publish(self.w_joints.pack(t, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)))
             self.p_tyres.publish(self.w_tyres.pack(t, (0.0,) * 10))
             self.k = k + 1
 
@@ -133,11 +133,11 @@ class _Role:
 
     def _setup_controller(self) -> None:
         p_cmd, p_log = self.pub('joints', 'command'), self.pub('joints', 'log')
-        w_cmd = self.cdr.JointStateWriter(('camera_arm', 'rear_steer', 'rear_drive'))
+        w_cmd = self.cdr.JointStateWriter(('camera_arm', 'rear_steer', 'rear_drive', 'front_steer'))
         w_log = self.cdr.JointStateWriter(tuple(f'field_{i}' for i in range(20)))
 
         def on_pair(t: int) -> None:
-            p_cmd.publish(w_cmd.pack(t, (0.0, 0.0, 1.0)))
+            p_cmd.publish(w_cmd.pack(t, (0.0, 0.0, 1.0, 0.0)))
             if t % (10 * STEPS_NS) == 0:
                 p_log.publish(w_log.pack(t, (0.0,) * 20))
             self.done = t // STEPS_NS >= self.steps - 1

@@ -71,9 +71,9 @@ def _step_messages(poses, frames):
     from ssm_vehicle_sim.core.plant import yaw_to_quaternion
     clock, odom, joints, img = Clock(), Odometry(), JointState(), Image()
     odom.header.frame_id, odom.child_frame_id = 'course', 'base_link'
-    joints.name = ['camera_arm', 'rear_steer']
+    joints.name = ['camera_arm', 'rear_steer', 'front_steer']
     tyres = named_values.make(('a', 'b', 'c', 'd', 'e', 'f', 'g', 'h', 'i', 'j'))
-    cmd = named_values.make(('camera_arm', 'rear_steer', 'rear_drive'))
+    cmd = named_values.make(('camera_arm', 'rear_steer', 'rear_drive', 'front_steer'))
     img.height = img.width = img.step = 128
     img.encoding, img.header.frame_id = 'mono8', 'camera_optical'
     out = []
@@ -84,8 +84,8 @@ def _step_messages(poses, frames):
         q = odom.pose.pose.orientation
         q.x, q.y, q.z, q.w = yaw_to_quaternion(th)
         stamps.to_msg(t, joints.header.stamp)
-        joints.position = [arm, steer]
-        joints.velocity = [0.0, 0.0]
+        joints.position = [arm, steer, 0.0]
+        joints.velocity = [0.0, 0.0, 0.0]
         stamps.to_msg(t, img.header.stamp)
         img.data = frame.tobytes()
         out.append([('/clock', serialize_message(clock)),
@@ -93,7 +93,7 @@ def _step_messages(poses, frames):
                     ('/ssm/vehicle/joint_states', serialize_message(joints)),
                     ('/ssm/vehicle/tyre_state', serialize_message(named_values.fill(tyres, t, [0.0] * 10))),
                     ('/ssm/camera/image_raw', serialize_message(img)),
-                    ('/ssm/controller/command', serialize_message(named_values.fill(cmd, t, [0.0, 0.0, 1.0])))])
+                    ('/ssm/controller/command', serialize_message(named_values.fill(cmd, t, [0.0, 0.0, 1.0, 0.0])))])
     return out
 
 
