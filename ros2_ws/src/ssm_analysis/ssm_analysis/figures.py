@@ -1,24 +1,22 @@
 """Figures of a run, laid out like the paper's: Fig. 4 (simulation ground truth) and
 Figs. 8/9 (what the experiment measured: mocap markers and the controller log).
 
-Each function draws into a given list of four axes (so ``compare`` can overlay runs) and
-``save_*`` makes a 2x2 PNG. Data in radians; degrees only on the axes.
+Each function draws into a given list of four panels of ``ssm_analysis.raster_plot`` (so
+``compare`` can overlay runs) and ``save_*`` makes a 2x2 PNG (1320 x 990 px). Data in
+radians; degrees only on the axes.
 """
 from __future__ import annotations
 
 from pathlib import Path
 from typing import Sequence
 
-import matplotlib
+import numpy as np
 
-matplotlib.use('Agg')
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from ssm_analysis.kinematics import axle_positions, axle_speeds, marker_speed  # noqa: E402
-from ssm_analysis.run import Run  # noqa: E402
-from ssm_vehicle_sim.core.course import Course  # noqa: E402
-from ssm_vehicle_sim.core.path_course import PathCourse  # noqa: E402
+from ssm_analysis.kinematics import axle_positions, axle_speeds, marker_speed
+from ssm_analysis.raster_plot import Figure, Panel
+from ssm_analysis.run import Run
+from ssm_vehicle_sim.core.course import Course
+from ssm_vehicle_sim.core.path_course import PathCourse
 
 DEG = 180.0 / np.pi
 
@@ -27,7 +25,7 @@ def _t(t_ns: np.ndarray) -> np.ndarray:
     return t_ns * 1e-9
 
 
-def draw_course(ax, course: Course | PathCourse) -> None:
+def draw_course(ax: Panel, course: Course | PathCourse) -> None:
     """Centreline (dashed) and tape edges of the course (the oval or a course file), equal axes."""
     n = max(720, int(course.lap_length / 0.005))
     ss = np.linspace(0.0, course.lap_length, n, endpoint=not course.closed)
@@ -134,23 +132,15 @@ def mocap_axes(axes: Sequence, run: Run, colour: str | None = None, solo: bool =
     d.set(title='(d) steering error (controller log)', xlabel='time [s]', ylabel='error [deg]')
 
 
-def new_figure(title: str):
-    """A 2x2 figure with its four axes in paper order (a)..(d)."""
-    fig, ax = plt.subplots(2, 2, figsize=(12, 9))
-    fig.suptitle(title)
-    return fig, list(ax.flat)
+def new_figure(title: str) -> tuple[Figure, list[Panel]]:
+    """A 2x2 figure (12 x 9 in at 110 dpi) with its four panels in paper order (a)..(d)."""
+    fig = Figure(2, 2, figsize=(12, 9), dpi=110, title=title)
+    return fig, fig.panels
 
 
-def finish(fig, axes, path: Path) -> Path:
-    """Legends, grids, layout; write ``path`` (PNG) and close the figure."""
-    for ax in axes:
-        ax.grid(True, lw=0.3)
-        if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize=7, loc='best')
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+def finish(fig: Figure, axes: Sequence[Panel], path: Path) -> Path:
+    """Write ``path`` (PNG; grids and legends are part of every panel)."""
+    return fig.save(path)
 
 
 def save_fig4(run: Run, path: Path) -> Path:

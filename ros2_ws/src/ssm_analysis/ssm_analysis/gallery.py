@@ -10,8 +10,9 @@ import sys
 from pathlib import Path
 
 from ssm_analysis import metrics
-from ssm_analysis.figures import draw_course, plt
+from ssm_analysis.figures import draw_course
 from ssm_analysis.kinematics import axle_positions
+from ssm_analysis.raster_plot import Figure
 from ssm_analysis.run import load_run
 from ssm_bag.reader import bag_dir_of
 
@@ -19,8 +20,8 @@ from ssm_bag.reader import bag_dir_of
 def save_gallery(runs: list[tuple[Path, str]], path: Path, columns: int = 3) -> Path:
     """One panel per (bag directory, title); write ``path`` (PNG)."""
     rows = math.ceil(len(runs) / columns)
-    fig, axes = plt.subplots(rows, columns, figsize=(5 * columns, 4.25 * rows), squeeze=False)
-    flat = list(axes.flat)
+    fig = Figure(rows, columns, figsize=(5 * columns, 4.25 * rows), dpi=90)
+    flat = fig.panels
     for ax, (bag, title) in zip(flat, runs):
         run = load_run(bag)
         o = metrics.compute(run)['overall'] or {}
@@ -32,14 +33,10 @@ def save_gallery(runs: list[tuple[Path, str]], path: Path, columns: int = 3) -> 
         if o.get('front_max') is not None:
             title += f'\nfront max |d| {o["front_max"] * 1e3:.0f} mm, RMS {o["front_rms"] * 1e3:.1f} mm'
         ax.set_title(title, fontsize=9)
-        ax.grid(True, lw=0.3)
-        ax.legend(fontsize=7, loc='center')
+        ax.legend_loc = 'center'
     for ax in flat[len(runs):]:
         ax.axis('off')
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return fig.save(path)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -24,14 +24,15 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Iterable, Literal
+from typing import TYPE_CHECKING, Any, Callable, Iterable, Literal
 
 import yaml
 from rosbags.typesys import Stores, get_typestore
 
 from ssm_bag.chunks import COMPRESSIONS, StreamChunkWriter
 from ssm_bag.errors import BagWriteError
-from ssm_common.topics import TopicSpec
+if TYPE_CHECKING:  # annotations only: readers of a bag need no rclpy (ssm_common.qos)
+    from ssm_common.topics import TopicSpec
 
 #: the recorder's per-topic count report, written beside metadata.yaml in the bag folder
 REPORT_NAME = 'recording_report.json'
