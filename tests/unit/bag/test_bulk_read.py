@@ -150,3 +150,35 @@ def test_an_unchunked_mcap_of_another_writer_is_read_through_the_mcap_library(tm
     assert [t for t, _ in b.read_raw('/clock')] == [0, 1_000_000, 2_000_000]
     assert b.log_times(['/clock'])['/clock'].tolist() == [0, 1_000_000, 2_000_000]
     assert b.raw('/clock').message(0) == clock.pack(0)
+
+
+def test_an_index_entry_pointing_into_the_next_chunk_is_not_taken(synth, tmp_path):
+    """read_many cuts several chunks' records out of one buffer: an offset past its own chunk
+    that lands exactly on the next chunk's first odometry record, with that record's log
+    time, must not be taken for it."""
+    import shutil
+    d = tmp_path / 'bag'
+    shutil.copytree(synth, d)
+    path = d / 'bag_0.mcap'
+    data = bytearray(path.read_bytes())
+    with open(path, 'rb') as f:
+        summary = SeekingReader(f).get_summary()
+    cid = next(c for c, ch in summary.channels.items() if ch.topic == ODOM)
+    holding = sorted((c for c in summary.chunk_indexes if cid in c.message_index_offsets),
+                     key=lambda c: c.chunk_start_offset)
+    assert len(holding) > 2  # one read_many group holds several chunks of odometry
+    first, second = holding[:2]
+
+    def entries(chunk):
+        at = chunk.message_index_offsets[cid] + 1 + 8 + 2 + 4
+        n = struct.unpack_from('<I', data, at - 4)[0] // 16
+        return at, sorted(struct.iter_unpack('<QQ', bytes(data[at:at + 16 * n])),
+                          key=lambda e: e[1])
+    at, _ = entries(first)
+    t_next, off_next = entries(second)[1][0]
+    struct.pack_into('<QQ', data, at, t_next, first.uncompressed_size + off_next)
+    path.write_bytes(bytes(data))
+    original = messages_in(synth)[ODOM]
+    b = bag.open_bag(d)
+    assert list(b.read_raw(ODOM)) == original
+    assert bag.odometry(b).t_ns.tolist() == [t for t, _ in original]

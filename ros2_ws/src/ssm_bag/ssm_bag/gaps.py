@@ -4,13 +4,17 @@
 ``round(n * 1e9 / 240)`` ns. A complete lockstep recording has no gap. ``GapCounter`` is
 fed stamps in arrival order and counts missing messages (holes in the grid), repeated or
 backwards stamps, and stamps off the grid. Used live by the recorder, and on stored stamps
-by the analysis and by repair.
+by the analysis and by repair; ``check_stamps`` gives the same statistics of a whole stored
+sequence with numpy (one pass of array operations instead of one ``feed`` per stamp: 0.25 CPU s
+of ``scripts/analyze`` on a 20 s bag before).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from ssm_common.topics import TopicSpec, mocap_index, mocap_stamp
+import numpy as np
+
+from ssm_common.topics import MOCAP_RATE_HZ, NS_PER_S, TopicSpec, mocap_index, mocap_stamp
 
 
 @dataclass
@@ -91,9 +95,42 @@ class GapCounter:
                 if self.spec.grid == 'period' else None}
 
 
+def grid_index(spec: TopicSpec, t_ns: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Grid indices of stamps ``t_ns`` [ns] (int64 array) and whether each is on the grid
+    (``GapCounter._index`` of every element; the grid must not be 'none')."""
+    if spec.grid == 'mocap':
+        n = (t_ns * MOCAP_RATE_HZ + NS_PER_S // 2) // NS_PER_S  # mocap_index
+        return n, (n * NS_PER_S + MOCAP_RATE_HZ // 2) // MOCAP_RATE_HZ == t_ns  # mocap_stamp
+    return t_ns // spec.period_ns, t_ns % spec.period_ns == 0
+
+
 def check_stamps(spec: TopicSpec, stamps_ns) -> GapCounter:
-    """Gap statistics of a whole stamp sequence [ns] (in recorded order)."""
+    """Gap statistics of a whole stamp sequence [ns] (in recorded order): what feeding every
+    stamp to ``GapCounter.feed`` gives, computed on the array at once.
+
+    The newest accepted stamp ``feed`` compares with is the largest stamp so far (a stamp
+    behind it is refused and leaves it), so the running maximum gives every comparison.
+    """
+    t = np.asarray(stamps_ns, dtype=np.int64).ravel()
     counter = GapCounter(spec)
-    for t in stamps_ns:
-        counter.feed(int(t))
+    if t.size == 0:
+        return counter
+    gridded = spec.grid != 'none'
+    counter.count, counter.first_ns, counter.last_ns = int(t.size), int(t[0]), int(t.max())
+    if gridded and not grid_index(spec, t[:1])[1][0]:
+        counter.off_grid += 1
+    prev, cur = np.maximum.accumulate(t)[:-1], t[1:]
+    behind = (cur <= prev) if gridded else (cur < prev)
+    counter.out_of_order = int(np.count_nonzero(behind))
+    if not gridded:
+        return counter
+    taken = ~behind
+    i, i_on = grid_index(spec, prev)
+    j, j_on = grid_index(spec, cur)
+    counter.off_grid += int(np.count_nonzero(taken & ~j_on))
+    hole = taken & j_on & i_on & (j - i > 1)
+    counter.missing = int(np.sum(j[hole] - i[hole] - 1))
+    counter.gaps = int(np.count_nonzero(hole))
+    first = np.flatnonzero(hole)[:counter.max_holes]
+    counter.holes = [(int(prev[k]), int(cur[k])) for k in first]
     return counter

@@ -39,6 +39,12 @@ _INDEX_OPCODE = 0x07
 _PAYLOAD_AT = 1 + 8 + 2 + 4 + 8 + 8  # opcode, length, channel, sequence, log and publish time
 _INDEX_HEAD = struct.Struct('<BQHI')   # opcode, record length, channel id, array byte length
 _CHUNK_HEAD = struct.Struct('<BQQQQII')  # opcode, length, start, end, size, crc, compression
+#: the head of a message record up to its payload, as one packed numpy record
+_MESSAGE_HEAD = np.dtype([('op', 'u1'), ('length', '<u8'), ('channel', '<u2'),
+                          ('sequence', '<u4'), ('log_time', '<u8'), ('publish_time', '<u8')])
+assert _MESSAGE_HEAD.itemsize == _PAYLOAD_AT
+#: records of chunks read together by ``IndexedFile.read_many`` [B]
+_GROUP_BYTES = 16 << 20
 
 
 class ChunkError(ValueError):
@@ -175,23 +181,26 @@ class IndexedFile:
             raise ChunkError(f'chunk at {at} fails its CRC')
         return np.frombuffer(raw, np.uint8)
 
-    def _from_index(self, rec: np.ndarray, entries: np.ndarray, cid: int
+    def _from_index(self, rec: np.ndarray, entries: np.ndarray, cid: int, base=0, end=None
                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
-        """(times, payload starts, lengths) of ``entries`` checked against the records."""
+        """(times, payload starts, lengths) of ``entries`` checked against the records.
+
+        ``rec`` may hold several chunks one after another: then ``base`` and ``end`` give,
+        per entry, where its chunk's records start and end in ``rec`` (its offsets are
+        relative to ``base``), and every message must lie inside its own chunk."""
         off = entries[:, 1].astype(np.int64)
         if len(off) == 0:
             return off, off, off
-        if off.min() < 0 or off.max() + _PAYLOAD_AT > len(rec):
+        end = len(rec) if end is None else end
+        if off.min() < 0 or np.any(off + base + _PAYLOAD_AT > end):
             return None
-        head = rec[off[:, None] + np.arange(_PAYLOAD_AT)]
-        op = head[:, 0]
-        length = head[:, 1:9].copy().view('<u8')[:, 0].astype(np.int64)
-        channel = head[:, 9:11].copy().view('<u2')[:, 0]
-        t = head[:, 15:23].copy().view('<u8')[:, 0]
-        size = length - (_PAYLOAD_AT - 9)
-        if not (np.all(op == _MESSAGE_OPCODE) and np.all(channel == cid) and
-                np.all(t == entries[:, 0]) and np.all(size >= 0) and
-                np.all(off + _PAYLOAD_AT + size <= len(rec))):
+        off = off + base
+        head = _rows(rec, off, _PAYLOAD_AT).view(_MESSAGE_HEAD)[:, 0]
+        t = head['log_time']
+        size = head['length'].astype(np.int64) - (_PAYLOAD_AT - 9)
+        if not (np.all((head['op'] == _MESSAGE_OPCODE) & (head['channel'] == cid) &
+                       (t == entries[:, 0]) & (size >= 0)) and
+                np.all(off + _PAYLOAD_AT + size <= end)):
             return None
         return t.astype(np.int64), off + _PAYLOAD_AT, size
 
@@ -229,21 +238,25 @@ class IndexedFile:
         return self.read_many([cid], walk=walk)[cid]
 
     def read_many(self, cids: list[int], *, walk: bool = False) -> dict[int, RawTopic]:
-        """``read`` of several channels, each chunk decompressed once."""
+        """``read`` of several channels, each chunk decompressed once.
+
+        The chunks are taken in groups of about ``_GROUP_BYTES`` of records, checked and cut
+        with one set of array operations per channel and group (one per chunk cost ~80 us
+        of numpy overhead each, 0.2 CPU s for a 20 s bag); a group that fails a check is
+        done again chunk by chunk, so a damaged index still costs one chunk's walk."""
         parts: dict[int, list[tuple[np.ndarray, np.ndarray, np.ndarray]]] = {c: [] for c in cids}
+        group: list[tuple[object, list[int], np.ndarray]] = []
+        held = 0
         for chunk in self._chunks:
             here = [c for c in cids if c in chunk.message_index_offsets]
             if not here:
                 continue
-            rec = self.records(chunk)
-            for cid in here:
-                entries = None if walk else self._index_entries(chunk, cid)
-                got = None if entries is None else self._from_index(
-                    rec, entries[np.argsort(entries[:, 1], kind='stable')], cid)
-                if got is None:
-                    got = self._from_records(rec, cid)
-                t, start, size = got
-                parts[cid].append((t, size, _gather(rec, start, size)))
+            group.append((chunk, here, self.records(chunk)))
+            held += len(group[-1][2])
+            if held >= _GROUP_BYTES:
+                self._read_group(group, cids, parts, walk)
+                group, held = [], 0
+        self._read_group(group, cids, parts, walk)
         out = {}
         for cid, got in parts.items():
             if not walk and sum(len(t) for t, _, _ in got) != self._expected.get(cid, 0):
@@ -251,6 +264,48 @@ class IndexedFile:
             else:
                 out[cid] = _assemble(got)
         return out
+
+    def _read_group(self, group: list, cids: list[int], parts: dict, walk: bool) -> None:
+        """Append each channel's (times, sizes, payloads) of a group of chunks to ``parts``."""
+        if not group:
+            return
+        if walk or len(group) == 1:
+            for chunk, here, rec in group:
+                for cid in here:
+                    parts[cid].append(self._one_chunk(chunk, rec, cid, walk))
+            return
+        rec = np.concatenate([r for _, _, r in group])
+        starts = np.cumsum([0] + [len(r) for _, _, r in group])
+        for cid in cids:
+            members = [k for k, (_, here, _) in enumerate(group) if cid in here]
+            if not members:
+                continue
+            indexes = [self._index_entries(group[k][0], cid) for k in members]
+            got = None
+            if all(e is not None for e in indexes):
+                entries = np.concatenate([e[np.argsort(e[:, 1], kind='stable')] for e in indexes])
+                n = [len(e) for e in indexes]
+                got = self._from_index(rec, entries, cid, np.repeat(starts[members], n),
+                                       np.repeat(starts[[k + 1 for k in members]], n))
+            if got is None:
+                for k in members:
+                    chunk, _, one = group[k]
+                    parts[cid].append(self._one_chunk(chunk, one, cid, walk))
+                continue
+            t, start, size = got
+            parts[cid].append((t, size, _gather(rec, start, size)))
+
+    def _one_chunk(self, chunk, rec: np.ndarray, cid: int, walk: bool
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(times, sizes, payloads) of ``cid`` in one chunk: by its message index when that
+        agrees with the records, else by walking them."""
+        entries = None if walk else self._index_entries(chunk, cid)
+        got = None if entries is None else self._from_index(
+            rec, entries[np.argsort(entries[:, 1], kind='stable')], cid)
+        if got is None:
+            got = self._from_records(rec, cid)
+        t, start, size = got
+        return t, size, _gather(rec, start, size)
 
     def iter_messages(self, cid: int):
         """Yield ``(t_ns, bytes)`` of channel ``cid`` in log-time order, one chunk in memory at
@@ -307,12 +362,21 @@ def _assemble(parts: list[tuple[np.ndarray, np.ndarray, np.ndarray]]) -> RawTopi
     return RawTopic(t, payload, starts, size)
 
 
+def _rows(rec: np.ndarray, start: np.ndarray, size: int) -> np.ndarray:
+    """(n, size) copy of ``rec[start[i]:start[i] + size]`` (every row inside ``rec``): rows
+    taken from a sliding-window view, so the copy costs n x size bytes and no index array
+    of that many entries."""
+    if size == 0:
+        return np.zeros((len(start), 0), np.uint8)
+    return np.lib.stride_tricks.sliding_window_view(rec, size)[start]
+
+
 def _gather(rec: np.ndarray, start: np.ndarray, size: np.ndarray) -> np.ndarray:
     """The payloads ``rec[start[i]:start[i] + size[i]]`` one after another (a copy)."""
     if len(start) == 0:
         return np.zeros(0, np.uint8)
     if np.all(size == size[0]):
-        return rec[start[:, None] + np.arange(int(size[0]))].reshape(-1)
+        return _rows(rec, start, int(size[0])).reshape(-1)
     return np.concatenate([rec[s:s + n] for s, n in zip(start.tolist(), size.tolist())])
 
 

@@ -3,9 +3,8 @@ from __future__ import annotations
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-#: Keep-last depth of every 1 kHz stream. Lockstep never lets a follower fall more than
-#: ``sim.follower_window_steps`` behind, so this depth covers the worst stall with margin.
-STREAM_DEPTH = 1000
+# defined with the topic table, which imports no rclpy (the bag readers use it)
+from ssm_common.topics import STREAM_DEPTH  # noqa: F401
 
 
 def stream(depth: int = STREAM_DEPTH) -> QoSProfile:

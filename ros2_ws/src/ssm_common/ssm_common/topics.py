@@ -10,11 +10,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
-from ssm_common.qos import STREAM_DEPTH
-
 NS_PER_MS = 1_000_000
 NS_PER_S = 1_000_000_000
 MOCAP_RATE_HZ = 240
+#: Keep-last depth of every 1 kHz stream (``ssm_common.qos`` builds the profiles with it).
+#: Lockstep never lets a follower fall more than ``sim.follower_window_steps`` behind, so
+#: this depth covers the worst stall with margin.
+STREAM_DEPTH = 1000
 
 
 class UnknownTopicTypeError(ValueError):
