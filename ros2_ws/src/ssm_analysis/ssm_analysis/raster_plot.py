@@ -109,28 +109,37 @@ def decimate(px: np.ndarray, py: np.ndarray) -> np.ndarray:
             return np.stack([px, py], axis=1)
         ends = np.r_[starts[1:], px.size] - 1
         order = np.lexsort((py, np.repeat(np.arange(starts.size), np.diff(np.r_[starts, px.size]))))
-        lowest, highest = order[starts], order[ends]  # py-sorted within each column
-        keep = np.unique(np.concatenate([starts, ends, lowest, highest]))
+        keep = np.zeros(px.size, bool)
+        keep[starts] = keep[ends] = True
+        keep[order[starts]] = keep[order[ends]] = True  # lowest, highest (py-sorted per column)
     else:
         step = np.hypot(np.diff(px), np.diff(py))
         travelled = np.concatenate([[0.0], np.cumsum(step)])
         cell = np.floor(travelled / 0.5)
-        keep = np.flatnonzero(np.r_[True, cell[1:] != cell[:-1]])
-        keep = np.unique(np.r_[keep, px.size - 1])
+        keep = np.r_[True, cell[1:] != cell[:-1]]
+        keep[-1] = True
     return np.stack([px[keep], py[keep]], axis=1)
 
 
 def dash_runs(pts: np.ndarray, on: float, off: float) -> list[np.ndarray]:
-    """The 'on' pieces of a dashed polyline (pixel vertices, dash lengths in px)."""
+    """The 'on' pieces of a dashed polyline (pixel vertices, dash lengths in px), as int32
+    vertices in 1/16 px for ``cv2.polylines(..., shift=4)``."""
     seg = np.hypot(*np.diff(pts, axis=0).T)
     s = np.concatenate([[0.0], np.cumsum(seg)])
     if s[-1] <= 0:
-        return [pts]
+        return [fixed_point(pts)]
     fine = np.arange(0.0, s[-1], min(0.5, on / 2))  # resample so every dash has vertices
-    x, y = np.interp(fine, s, pts[:, 0]), np.interp(fine, s, pts[:, 1])
+    xy = fixed_point(np.stack([np.interp(fine, s, pts[:, 0]), np.interp(fine, s, pts[:, 1])],
+                              axis=1))
     lit = (fine % (on + off)) < on
     edges = np.flatnonzero(np.diff(np.r_[0, lit.astype(np.int8), 0]))
-    return [np.stack([x[a:b], y[a:b]], axis=1) for a, b in zip(edges[::2], edges[1::2]) if b - a > 1]
+    pieces = np.split(xy, edges)[1::2]  # views: off, on, off, on, ...
+    return [p for p in pieces if len(p) > 1]
+
+
+def fixed_point(pts: np.ndarray) -> np.ndarray:
+    """Pixel vertices as int32 in 1/16 px (``shift=4``)."""
+    return np.round(pts * 16).astype(np.int32)
 
 
 @dataclass
@@ -239,6 +248,12 @@ class Panel:
         self.xlim, self.ylim = (lo_x, hi_x), (lo_y, hi_y)
 
 
+def _steps(length_px: int, per_tick_px: int) -> int:
+    """Most tick steps on an axis ``length_px`` long: one per two (y) or three (x) label
+    heights, 3 to 9, as matplotlib's automatic locator chooses."""
+    return min(9, max(3, int(length_px / per_tick_px)))
+
+
 def _widen(lo: float, hi: float) -> tuple[float, float]:
     if hi - lo <= 1e-12 * max(1.0, abs(lo)):
         pad = max(abs(lo) * 0.05, 0.05)
@@ -302,15 +317,15 @@ class Figure:
         panel.box = (round(provisional_left), round(top), round(right - provisional_left),
                      round(bottom - top))
         panel.limits()
-        yt, yd = nice_ticks(*panel.ylim, max(3, int(panel.box[3] / self.px(28))))
+        yt, yd = nice_ticks(*panel.ylim, _steps(panel.box[3], self.px(20)))
         ylabels = [tick_label(v, yd) for v in yt]
         tick_font = font(tick_px)
         widest = max((tick_font.getlength(s) for s in ylabels), default=0.0)
         left = x0 + pad + (round(label_px * 1.3) if panel.ylabel else 0) + widest + self.px(7)
         panel.box = (round(left), round(top), round(right - left), round(bottom - top))
         panel.limits()  # again: the equal aspect depends on the box
-        xt, xd = nice_ticks(*panel.xlim, max(3, int(panel.box[2] / self.px(40))))
-        yt, yd = nice_ticks(*panel.ylim, max(3, int(panel.box[3] / self.px(28))))
+        xt, xd = nice_ticks(*panel.xlim, _steps(panel.box[2], self.px(30)))
+        yt, yd = nice_ticks(*panel.ylim, _steps(panel.box[3], self.px(20)))
         bl, bt, bw, bh = panel.box
         area = img[bt:bt + bh, bl:bl + bw]
         _spans(area, panel)
@@ -346,26 +361,27 @@ class Figure:
         self._legend(img, texts, panel, vertices)
 
     def _draw_line(self, clip, panel: Panel, line: _Line) -> list[np.ndarray]:
-        """Draw one line into the axes box image; return its pixel vertices (box-relative)."""
+        """Draw one line into the axes box image; return its decimated pixel vertices
+        (box-relative; the legend avoids them)."""
         bl, bt, _, _ = panel.box
         px, py = panel.to_px(line.x, line.y)
         px, py = px - bl, py - bt
         finite = np.isfinite(px) & np.isfinite(py)
         edges = np.flatnonzero(np.diff(np.r_[0, finite.astype(np.int8), 0]))
         thick = self.thickness(line.lw)
-        pieces = []
+        pieces, kept = [], []
         for a, b in zip(edges[::2], edges[1::2]):
             pts = decimate(px[a:b], py[a:b])
+            kept.append(pts)
             if line.ls != '-':
                 on, off = DASHES[line.ls]
                 scale = max(1.0, line.lw * self.dpi / 72)
                 pieces += dash_runs(pts, on * scale, off * scale)
             else:
-                pieces.append(pts)
-        polys = [np.round(p * 16).astype(np.int32) for p in pieces if len(p)]
-        if polys:
-            cv2.polylines(clip, polys, False, line.colour, thick, cv2.LINE_AA, shift=4)
-        return pieces
+                pieces.append(fixed_point(pts))
+        if pieces:
+            cv2.polylines(clip, pieces, False, line.colour, thick, cv2.LINE_AA, shift=4)
+        return kept
 
     def _legend(self, img, texts, panel: Panel, vertices: list[np.ndarray]) -> None:
         """Legend of the labelled lines and spans, in the candidate spot holding fewest
@@ -411,10 +427,10 @@ class Figure:
                 patch[:] = (patch * (1 - alpha) + np.array(colour) * alpha).astype(np.uint8)
             else:
                 pts_s = np.array([[sx, cy], [sx + sample, cy]], float)
-                pieces = [pts_s] if ls == '-' else dash_runs(
+                pieces = [fixed_point(pts_s)] if ls == '-' else dash_runs(
                     pts_s, *(d * max(1.0, lw * self.dpi / 72) for d in DASHES[ls]))
-                cv2.polylines(img, [np.round(p * 16).astype(np.int32) for p in pieces], False,
-                              colour, self.thickness(lw), cv2.LINE_AA, shift=4)
+                cv2.polylines(img, pieces, False, colour, self.thickness(lw), cv2.LINE_AA,
+                              shift=4)
             texts.append((sx + sample + self.px(5), cy, label, size, 'lm', 0))
 
 
