@@ -143,15 +143,26 @@ def finish(fig: Figure, axes: Sequence[Panel], path: Path) -> Path:
     return fig.save(path)
 
 
-def save_fig4(run: Run, path: Path) -> Path:
-    """Fig. 4-like PNG of one run."""
+def fig4(run: Run) -> Figure:
+    """The Fig. 4-like figure of one run (``Figure.save`` writes it; the panels keep their
+    pixel transform, ``Panel.to_px``, for tests)."""
     fig, axes = new_figure(f'{run.name}: plant ground truth (cf. paper Fig. 4)')
     fig4_axes(axes, run)
-    return finish(fig, axes, path)
+    return fig
+
+
+def mocap_figure(run: Run) -> Figure:
+    """The Figs. 8/9-like figure of one run."""
+    fig, axes = new_figure(f'{run.name}: motion capture and controller log (cf. paper Figs. 8/9)')
+    mocap_axes(axes, run)
+    return fig
+
+
+def save_fig4(run: Run, path: Path) -> Path:
+    """Fig. 4-like PNG of one run."""
+    return fig4(run).save(path)
 
 
 def save_mocap(run: Run, path: Path) -> Path:
     """Figs. 8/9-like PNG of one run."""
-    fig, axes = new_figure(f'{run.name}: motion capture and controller log (cf. paper Figs. 8/9)')
-    mocap_axes(axes, run)
-    return finish(fig, axes, path)
+    return mocap_figure(run).save(path)

@@ -340,9 +340,10 @@ class Figure:
             _, py = panel.to_px(0.0, y)
             cv2.line(clip, (0, round(py - bt)), (bw - 1, round(py - bt)), colour,
                      self.thickness(lw), cv2.LINE_AA)
-        vertices = []
+        before = clip.copy()
         for line in panel.lines:
-            vertices += self._draw_line(clip, panel, line)
+            self._draw_line(clip, panel, line)
+        ink = np.any(clip != before, axis=2)  # the pixels the lines drew
         cv2.rectangle(img, (bl - 1, bt - 1), (bl + bw, bt + bh), (0, 0, 0), 1)
         tl = self.px(3.5)
         for x, v in zip(gx, xt):
@@ -358,21 +359,19 @@ class Figure:
                           label_px, 'mt', 0))
         if panel.ylabel:
             texts.append((x0 + pad, bt + bh / 2, panel.ylabel, label_px, 'lm', 90))
-        self._legend(img, texts, panel, vertices)
+        self._legend(img, texts, panel, ink)
 
-    def _draw_line(self, clip, panel: Panel, line: _Line) -> list[np.ndarray]:
-        """Draw one line into the axes box image; return its decimated pixel vertices
-        (box-relative; the legend avoids them)."""
+    def _draw_line(self, clip, panel: Panel, line: _Line) -> None:
+        """Draw one line into the axes box image."""
         bl, bt, _, _ = panel.box
         px, py = panel.to_px(line.x, line.y)
         px, py = px - bl, py - bt
         finite = np.isfinite(px) & np.isfinite(py)
         edges = np.flatnonzero(np.diff(np.r_[0, finite.astype(np.int8), 0]))
         thick = self.thickness(line.lw)
-        pieces, kept = [], []
+        pieces = []
         for a, b in zip(edges[::2], edges[1::2]):
             pts = decimate(px[a:b], py[a:b])
-            kept.append(pts)
             if line.ls != '-':
                 on, off = DASHES[line.ls]
                 scale = max(1.0, line.lw * self.dpi / 72)
@@ -381,11 +380,10 @@ class Figure:
                 pieces.append(fixed_point(pts))
         if pieces:
             cv2.polylines(clip, pieces, False, line.colour, thick, cv2.LINE_AA, shift=4)
-        return kept
 
-    def _legend(self, img, texts, panel: Panel, vertices: list[np.ndarray]) -> None:
-        """Legend of the labelled lines and spans, in the candidate spot holding fewest
-        vertices ('best'), or at the centre."""
+    def _legend(self, img, texts, panel: Panel, ink: np.ndarray) -> None:
+        """Legend of the labelled lines and spans, in the candidate spot covering the fewest
+        pixels of the lines (``ink``, a mask of the axes box; 'best'), or at the centre."""
         entries = [(ln.label, ln.colour, ln.lw, ln.ls, None) for ln in panel.lines if ln.label]
         seen = set()
         for s in panel.spans:
@@ -409,12 +407,9 @@ class Figure:
                                               ('c', 'c'))]
         if panel.legend_loc == 'center':
             spots = spots[-1:]
-        pts = np.concatenate(vertices) + (bl, bt) if vertices else np.zeros((0, 2))
-
         def inside(spot):
-            x, y = spot
-            return int(np.count_nonzero((pts[:, 0] >= x) & (pts[:, 0] <= x + box_w)
-                                        & (pts[:, 1] >= y) & (pts[:, 1] <= y + box_h)))
+            x, y = spot[0] - bl, spot[1] - bt
+            return int(np.count_nonzero(ink[max(0, y):y + box_h, max(0, x):x + box_w]))
         x, y = min(spots, key=inside)  # first of the emptiest, in matplotlib's order
         region = img[y:y + box_h, x:x + box_w]
         region[:] = (region * 0.2 + 255 * 0.8).astype(np.uint8)
