@@ -30,8 +30,10 @@ _ssm_hash() { # hash of the given files' paths and contents
   sha256sum "$@" 2>/dev/null | sha256sum | cut -d' ' -f1
 }
 
-_ssm_pick_python() { # sets SSM_PY and SSM_SYSTEM_ROS
-  if [[ "${ROS_DISTRO:-}" == "jazzy" ]] && python3 -c 'import rclpy' 2>/dev/null; then
+_ssm_pick_python() { # sets SSM_PY, SSM_PY_VERSION (major.minor) and SSM_SYSTEM_ROS
+  # one interpreter start per candidate (a pyenv shim costs ~0.1 CPU s each)
+  if [[ "${ROS_DISTRO:-}" == "jazzy" ]] &&
+     SSM_PY_VERSION=$(python3 -c 'import rclpy, sys; print("%d.%d" % sys.version_info[:2])' 2>/dev/null); then
     SSM_SYSTEM_ROS=1 SSM_PY=python3
     return
   fi
@@ -40,7 +42,7 @@ _ssm_pick_python() { # sets SSM_PY and SSM_SYSTEM_ROS
   for cand in "${SSM_PYTHON:-}" python3.11 python3.12 python3.10 python3; do
     [[ -n "$cand" ]] || continue
     if command -v "$cand" >/dev/null 2>&1 &&
-       "$cand" -c 'import sys; sys.exit(0 if (3,10) <= sys.version_info[:2] <= (3,12) else 1)' 2>/dev/null; then
+       SSM_PY_VERSION=$("$cand" -c 'import sys; v = sys.version_info[:2]; print("%d.%d" % v); sys.exit(0 if (3,10) <= v <= (3,12) else 1)' 2>/dev/null); then
       SSM_PY="$cand"; return
     fi
   done
@@ -51,7 +53,7 @@ _ssm_venv() {
   local py stamp want
   _ssm_pick_python
   py="$SSM_PY"
-  want="$(_ssm_hash "$SSM_ROOT/requirements.txt" "$SSM_ROOT/requirements-py311.lock")-sys${SSM_SYSTEM_ROS}-$("$py" -c 'import sys; print("%d.%d" % sys.version_info[:2])')"
+  want="$(_ssm_hash "$SSM_ROOT/requirements.txt" "$SSM_ROOT/requirements-py311.lock")-sys${SSM_SYSTEM_ROS}-${SSM_PY_VERSION}"
   stamp="$SSM_VENV/.ssm-requirements"
   if [[ -x "$SSM_VENV/bin/python" && -f "$stamp" && "$(cat "$stamp")" == "$want" ]]; then
     return

@@ -11,6 +11,9 @@
   <exec_depend>ssm_bag</exec_depend>
   <exec_depend>ssm_vehicle_sim</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-opencv</exec_depend>
+  <exec_depend>python3-pil</exec_depend>
+  <!-- matplotlib only for its DejaVu Sans font file (mpl-data), which the figures use -->
   <exec_depend>python3-matplotlib</exec_depend>
   <!-- mcap and rosbags (PyPI, pinned in requirements.txt) have no rosdep keys -->
 

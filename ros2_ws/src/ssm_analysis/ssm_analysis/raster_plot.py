@@ -11,7 +11,7 @@ legends took 0.93 + 0.76 s. This module draws the same figure in ~0.05 CPU s: li
 OpenCV (``cv2.polylines``, antialiased, 1/16 px vertices, after min/max decimation to the
 pixel columns so that a 20 000-sample curve costs ~2000 vertices and looks the same), text
 with Pillow's FreeType binding in matplotlib's own DejaVu Sans (found without importing
-matplotlib), PNG by Pillow. Both libraries are pinned dependencies already.
+matplotlib), PNG by OpenCV. Both libraries are pinned dependencies already.
 
 The API follows matplotlib's names (``Panel.plot(x, y, color=, lw=, ls=, label=)``,
 ``axvspan``, ``axhline``, ``set``, ``set_aspect('equal')``), so the figure code reads the
@@ -301,8 +301,15 @@ class Figure:
         return np.asarray(pil)
 
     def save(self, path: Path) -> Path:
-        """Render and write ``path`` (PNG)."""
-        Image.fromarray(self.render()).save(path, compress_level=3)
+        """Render and write ``path`` (PNG: zlib level 3 with libpng's "up" row filter, half
+        the CPU of its adaptive filter choice for a smaller file on these mostly white
+        images: 19 against 37 ms for 1320 x 990)."""
+        ok, png = cv2.imencode('.png', np.ascontiguousarray(self.render()[:, :, ::-1]),
+                               [cv2.IMWRITE_PNG_COMPRESSION, 3,
+                                cv2.IMWRITE_PNG_FILTER, cv2.IMWRITE_PNG_FILTER_UP])
+        if not ok:
+            raise PlotError(f'{path}: OpenCV could not encode the figure as PNG')
+        Path(path).write_bytes(png.tobytes())
         return Path(path)
 
     def _draw_panel(self, img, texts, panel: Panel, x0: float, y0: float, w: float, h: float) -> None:

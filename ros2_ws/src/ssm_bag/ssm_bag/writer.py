@@ -27,10 +27,10 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable, Iterable, Literal
 
 import yaml
-from rosbags.typesys import Stores, get_typestore
 
 from ssm_bag.chunks import COMPRESSIONS, StreamChunkWriter
 from ssm_bag.errors import BagWriteError
+
 if TYPE_CHECKING:  # annotations only: readers of a bag need no rclpy (ssm_common.qos)
     from ssm_common.topics import TopicSpec
 
@@ -50,6 +50,8 @@ def typestore():
     """The shared rosbags typestore of ROS 2 Jazzy's standard messages."""
     global _TYPESTORE
     if _TYPESTORE is None:
+        # imported here: readers of the bulk arrays (scripts/analyze) never need rosbags
+        from rosbags.typesys import Stores, get_typestore
         _TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
     return _TYPESTORE
 

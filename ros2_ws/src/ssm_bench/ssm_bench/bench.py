@@ -65,6 +65,7 @@ TARGETS = {
     ('record', 'rtf_ratio'): ('>=', 0.9, 'RTF recording / not >= 0.9'),
     ('record', 'bag_mb_per_sim_s'): ('<', 3.0, '< 3 MB per sim s'),
     ('analysis', 'speedup_wall'): ('>=', 10.0, '>= 10x faster than --ref'),
+    ('analysis', 'speedup_cpu'): ('>=', 10.0, '>= 10x less CPU than --ref'),
     ('analysis', 'wall_per_sim_s'): ('<', 0.1, '< 10 % of sim time'),
     ('analysis', 'metrics_differ'): ('==', 0, 'metrics.json = --ref\'s'),
     ('e2e', 'e2e_excess_s'): ('<', 5.0, 'wall < 1.3 x stepping + 5 s'),

@@ -3,12 +3,13 @@
 * ``record``: the lockstep graph with recording and with ``--no-record``, back to back in one
   repetition: ``rtf_ratio`` (RTF with / without), CPU per sim second of both, bag size per
   sim second;
-* ``analysis``: ``python -m ssm_analysis.cli BAG`` of this checkout and of git ``--ref`` (the
-  code before issue 17, exported with ``git archive``) on the same bag, in turn:
-  ``speedup_wall``, ``speedup_cpu``, ``wall_per_sim_s``, ``metrics_differ`` (0 when the
-  two metrics.json are the same bytes), ``speedup_data_cpu`` of the data path alone
-  (``load_run`` + ``metrics.compute``, no figures: ``data_cpu_s``, ``ref_data_cpu_s``), and
-  in-process ``load_cpu_s`` (``load_run``) against
+* ``analysis``: the whole ``scripts/analyze BAG`` (environment check and Python) of this
+  checkout and of git ``--ref`` (the code before issue 17, exported with ``git archive``, run
+  under this checkout's environment set-up) on the same bag, in turn: ``wall_s``, ``cpu_s``,
+  ``ref_wall_s``, ``ref_cpu_s``, ``speedup_wall``, ``speedup_cpu``, ``wall_per_sim_s``,
+  ``metrics_differ`` (0 when the two metrics.json are the same bytes), ``speedup_data_cpu``
+  of the data path alone (``load_run`` + ``metrics.compute``, no figures: ``data_cpu_s``,
+  ``ref_data_cpu_s``), and in-process ``load_cpu_s`` (``load_run``) against
   ``read_floor_cpu_s``, the physical limit: reading (``os.pread``) and decompressing exactly
   the chunks and message indexes that ``load_run`` needs;
 * ``e2e``: ``./scripts/run`` of the scenario (3 laps, with analysis), from command to printed
@@ -104,26 +105,40 @@ def read_floor_cpu_s(bag_dir: Path, topics=ANALYSED) -> float:
     return time.process_time() - t0
 
 
+#: ``scripts/analyze`` of the ``--ref`` export: the same environment set-up as this checkout's
+#: (``scripts/lib/bootstrap.sh``; the ref's own would rebuild .venv for its requirements),
+#: then the ref's packages first on PYTHONPATH. Arguments: bootstrap.sh, the ref's package
+#: directories, then the analysis' own arguments.
+_REF_ANALYZE = ('source "$1" >/dev/null && PYTHONPATH="$2${PYTHONPATH:+:$PYTHONPATH}" '
+                'exec python -m ssm_analysis.cli "${@:3}"')
+
+
 def analysis_figures(bag_dir: Path, out: Path, src_ref: Path | None) -> dict[str, float]:
     """One repetition of ``analysis`` on ``bag_dir`` (see the module docstring); without
-    ``src_ref`` (the reference could not be exported) only this checkout's figures."""
+    ``src_ref`` (the reference could not be exported) only this checkout's figures.
+
+    ``wall_s`` / ``cpu_s`` are the whole command, ``scripts/analyze BAG --out DIR`` (bash,
+    the environment check of ``scripts/lib/bootstrap.sh``, Python), and ``ref_wall_s`` /
+    ``ref_cpu_s`` the same command with the ref's code (``_REF_ANALYZE``)."""
     import ssm_bag
     from ssm_analysis.run import load_run
     env = dict(os.environ)
-    cli = [sys.executable, '-m', 'ssm_analysis.cli', str(bag_dir), '--out']
     data = [sys.executable, '-c', _DATA_PATH, str(bag_dir)]
     fig: dict[str, float] = {}
     if src_ref is not None:
         ref_env = dict(env)
-        ref_env['PYTHONPATH'] = os.pathsep.join(
-            [str(p) for p in sorted(src_ref.iterdir()) if p.is_dir()] +
-            [env.get('PYTHONPATH', '')])
-        ref_wall, ref_cpu, ref_code = _timed(cli + [str(out / 'ref')], ref_env)
+        ref_path = os.pathsep.join(str(p) for p in sorted(src_ref.iterdir()) if p.is_dir())
+        ref_env['PYTHONPATH'] = os.pathsep.join([ref_path, env.get('PYTHONPATH', '')])
+        ref_cmd = ['bash', '-c', _REF_ANALYZE, 'ref-analyze',
+                   str(REPO / 'scripts' / 'lib' / 'bootstrap.sh'), ref_path,
+                   str(bag_dir), '--out', str(out / 'ref')]
+        ref_wall, ref_cpu, ref_code = _timed(ref_cmd, env)
         if ref_code:
             raise RuntimeError(f'analysis of the reference failed (exit {ref_code}) on {bag_dir}')
         fig.update(ref_wall_s=ref_wall, ref_cpu_s=ref_cpu, ref_data_cpu_s=float(subprocess.run(
             data, env=ref_env, capture_output=True, text=True, check=True).stdout))
-    wall, cpu, code = _timed(cli + [str(out / 'new')], env)
+    wall, cpu, code = _timed([str(REPO / 'scripts' / 'analyze'), str(bag_dir), '--out',
+                              str(out / 'new')], env)
     if code:
         raise RuntimeError(f'analysis failed (exit {code}) on {bag_dir}')
     new_data = float(subprocess.run(data, env=env, capture_output=True, text=True,
