@@ -108,10 +108,13 @@ def decimate(px: np.ndarray, py: np.ndarray) -> np.ndarray:
         if starts.size * 4 >= px.size:
             return np.stack([px, py], axis=1)
         ends = np.r_[starts[1:], px.size] - 1
-        order = np.lexsort((py, np.repeat(np.arange(starts.size), np.diff(np.r_[starts, px.size]))))
+        group = np.repeat(np.arange(starts.size), np.diff(np.r_[starts, px.size]))
+        index = np.arange(px.size)
         keep = np.zeros(px.size, bool)
         keep[starts] = keep[ends] = True
-        keep[order[starts]] = keep[order[ends]] = True  # lowest, highest (py-sorted per column)
+        for extreme in (np.minimum, np.maximum):  # first lowest and first highest vertex
+            at = extreme.reduceat(py, starts)[group] == py
+            keep[np.minimum.reduceat(np.where(at, index, px.size), starts)] = True
     else:
         step = np.hypot(np.diff(px), np.diff(py))
         travelled = np.concatenate([[0.0], np.cumsum(step)])
