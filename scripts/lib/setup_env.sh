@@ -49,12 +49,32 @@ _ssm_pick_python() { # sets SSM_PY, SSM_PY_VERSION (major.minor) and SSM_SYSTEM_
   _ssm_die "no Python 3.10-3.12 found (the ROS 2 Jazzy wheels exist only for these); set SSM_PYTHON=/path/to/python3.11"
 }
 
+_ssm_venv_version() { # major.minor of the Python $SSM_VENV was made with (pyvenv.cfg), or ''
+  local line
+  [[ -f "$SSM_VENV/pyvenv.cfg" ]] || return 0
+  while IFS= read -r line; do
+    if [[ "$line" =~ ^version[[:space:]]*=[[:space:]]*([0-9]+\.[0-9]+) ]]; then
+      printf '%s' "${BASH_REMATCH[1]}"
+      return 0
+    fi
+  done < "$SSM_VENV/pyvenv.cfg"
+}
+
 _ssm_venv() {
-  local py stamp want
+  local py stamp want reqs
+  reqs="$(_ssm_hash "$SSM_ROOT/requirements.txt" "$SSM_ROOT/requirements-py311.lock")"
+  stamp="$SSM_VENV/.ssm-requirements"
+  # Ready without starting any Python (a pyenv shim costs ~0.1 CPU s, half of every
+  # command's set-up): no SSM_PYTHON or system ROS 2 asked for, and the venv, whose
+  # interpreter still runs, was made for these requirements with the Python version it has.
+  # (A venv is then kept when python3.11 on PATH changes; SSM_PYTHON=... picks anew.)
+  if [[ -z "${SSM_PYTHON:-}" && "${ROS_DISTRO:-}" != "jazzy" && -x "$SSM_VENV/bin/python" &&
+        -f "$stamp" && "$(cat "$stamp")" == "$reqs-sys0-$(_ssm_venv_version)" ]]; then
+    return
+  fi
   _ssm_pick_python
   py="$SSM_PY"
-  want="$(_ssm_hash "$SSM_ROOT/requirements.txt" "$SSM_ROOT/requirements-py311.lock")-sys${SSM_SYSTEM_ROS}-${SSM_PY_VERSION}"
-  stamp="$SSM_VENV/.ssm-requirements"
+  want="$reqs-sys${SSM_SYSTEM_ROS}-${SSM_PY_VERSION}"
   if [[ -x "$SSM_VENV/bin/python" && -f "$stamp" && "$(cat "$stamp")" == "$want" ]]; then
     return
   fi

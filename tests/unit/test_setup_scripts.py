@@ -123,3 +123,17 @@ def test_ci_runs_property_tests_derandomized():
                          env=dict(os.environ, CI='true'), capture_output=True, text=True,
                          timeout=60)
     assert res.stdout.strip() == 'True', res.stdout + res.stderr
+
+
+def test_a_ready_venv_is_taken_without_starting_a_python(tmp_path):
+    # every command sources the set-up: with the venv ready it starts no Python of its own
+    # (a pyenv shim costs ~0.1 CPU s); SSM_PYTHON asks for the interpreter to be picked anew
+    started = tmp_path / 'started'
+    env, bash = _fake_path(tmp_path, f'#!/bin/sh\necho "$0" >> {started}\nexit 1\n')
+    env['SSM_VENV'] = os.environ.get('VIRTUAL_ENV') or str(ROOT / '.venv')
+    setup = [bash, str(ROOT / 'scripts' / 'lib' / 'setup_env.sh')]
+    res = subprocess.run(setup, cwd=ROOT, capture_output=True, text=True, env=env, timeout=120)
+    assert res.returncode == 0 and not started.exists(), res.stderr
+    res = subprocess.run(setup, cwd=ROOT, capture_output=True, text=True, timeout=120,
+                         env={**env, 'SSM_PYTHON': str(tmp_path / 'bin' / 'python3.11')})
+    assert started.read_text().startswith(str(tmp_path / 'bin' / 'python3.11')), res.stderr
