@@ -92,7 +92,7 @@ def fig4_axes(axes: Sequence, run: Run, colour: str | None = None, solo: bool = 
             _friction_spans(d, run)
     a.set_title('(a) axle trajectories')
     b.set(title='(b) axle speeds', xlabel='time [s]', ylabel='speed [m/s]')
-    front_used = any(line.get_label().startswith('front steering') for line in c.get_lines())
+    front_used = any((line.label or '').startswith('front steering') for line in c.lines)
     c.set(title='(c) steering angles' if front_used else '(c) rear steering angle',
           xlabel='time [s]', ylabel='angle [deg]')
     d.set(title='(d) tyre slip angles', xlabel='time [s]', ylabel='slip angle [deg]')
