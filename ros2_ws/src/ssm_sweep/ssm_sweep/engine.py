@@ -196,10 +196,27 @@ def run_points(points: list[Point], stability: Stability, out: Path, *, client, 
         client.cancel(list(futures), force=True)
     finally:
         signal.signal(signal.SIGTERM, old_term)
-        client.close(timeout=10)
-        if cluster is not None:
-            cluster.close(timeout=10)
+        close_connection(client, cluster)
     return Outcome(done, failed, interrupted, wall, engine)
+
+
+#: how long closing the client, then the embedded cluster, may take each [s]
+CLOSE_TIMEOUT_S = 10.0
+
+
+def close_connection(client, cluster) -> None:
+    """Close the client and the cluster it owns. A close that times out or fails (a loaded
+    machine, a worker already gone after Ctrl-C) loses nothing, since every finished point is
+    on disk by then, so it is said on stderr and the sweep's own outcome stands."""
+    import sys
+    for what, thing in (('client', client), ('cluster', cluster)):
+        if thing is None:
+            continue
+        try:
+            thing.close(timeout=CLOSE_TIMEOUT_S)
+        except Exception as exc:  # noqa: BLE001 - distributed's TimeoutError, CommClosedError, ...
+            print(f'note: closing the Dask {what} did not finish cleanly ({type(exc).__name__}: '
+                  f'{exc}); every finished point is kept', file=sys.stderr, flush=True)
 
 
 _SIGNAL = [0]
