@@ -26,17 +26,24 @@ from ssm_bag.reader import open_bag
 pytestmark = [pytest.mark.e2e, pytest.mark.slow]  # each test starts the whole graph
 
 SHM = Path('/dev/shm')
+NODES = ('vehicle_sim', 'camera', 'controller', 'mocap', 'recorder')
 
 
-def _locked_inodes() -> set[int]:
-    """Inodes of files some live process holds a lock on (from /proc/locks)."""
-    out = set()
+def _locks() -> list[tuple[int, int]]:
+    """(pid, inode) of every file lock a live process holds (from /proc/locks: ``N: TYPE
+    ADVISORY MODE PID MAJ:MIN:INODE START END``)."""
+    out = []
     for line in Path('/proc/locks').read_text().splitlines():
         parts = line.split()
-        dev_inode = next((p for p in parts if p.count(':') == 2), None)
-        if dev_inode is not None:
-            out.add(int(dev_inode.rsplit(':', 1)[1]))
+        dev_inode = next((i for i, p in enumerate(parts) if p.count(':') == 2), None)
+        if dev_inode is not None and parts[dev_inode - 1].isdigit():
+            out.append((int(parts[dev_inode - 1]), int(parts[dev_inode].rsplit(':', 1)[1])))
     return out
+
+
+def _locked_inodes(pids: set[int] | None = None) -> set[int]:
+    """Inodes of files some live process (of ``pids``, if given) holds a lock on."""
+    return {ino for pid, ino in _locks() if pids is None or pid in pids}
 
 
 def _fastdds_lock_files() -> dict[str, int]:
@@ -60,19 +67,21 @@ def _stale(names) -> list[str]:
 @pytest.fixture(scope='module')
 def killed_run(tmp_path_factory):
     out = tmp_path_factory.mktemp('hardkill') / 'run'
-    before = set(_fastdds_lock_files())
     proc = start_launcher(['--scenario', 'high_speed', '--duration', '120', '--out', str(out)])
     try:
         mcap = out / 'bag' / 'bag_0.mcap'
         wait_for_file_growth(mcap, 4_000_000)
-        during = set(_fastdds_lock_files()) - before
+        # this run's segments: the lock files its own node processes hold (other graphs on
+        # the machine, such as a parallel test run, create and leave segments of their own)
+        pids = {node_pid(out, n) for n in NODES}
+        locked = _locked_inodes(pids)
+        created = {n for n, ino in _fastdds_lock_files().items() if ino in locked}
         os.kill(node_pid(out, 'recorder'), signal.SIGKILL)
         t_kill = time.monotonic()
         _, stderr = proc.communicate(timeout=60)
         took = time.monotonic() - t_kill
     finally:
         ensure_stopped(proc)
-    created = (set(_fastdds_lock_files()) | during) - before
     return {'out': out, 'code': proc.returncode, 'stderr': stderr, 'took': took,
             'created': created, 'stale': _stale(created)}
 
