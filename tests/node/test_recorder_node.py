@@ -20,14 +20,16 @@ def _spin_until(executor, cond, timeout_s: float) -> bool:
     return cond()
 
 
-def test_recorder_records_clock_and_odom(ros_context, tmp_path):
+@pytest.mark.parametrize('kind', ['single_threaded', 'batch'])
+def test_recorder_records_clock_and_odom(ros_context, tmp_path, kind):
+    # batch: the recorder process's executor (ssm_common.batch_executor), here also running
+    # the source node and its (non-raw) progress subscription
     from nav_msgs.msg import Odometry
-    from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
     from rclpy.parameter import Parameter
     from rosgraph_msgs.msg import Clock
 
-    from ssm_common import qos, stamps
+    from ssm_common import qos, spin, stamps
     import ssm_bag as bag
     from ssm_recorder.node import RecorderNode
 
@@ -42,7 +44,7 @@ def test_recorder_records_clock_and_odom(ros_context, tmp_path):
     progress: list[int] = []
     progress_sub = src.create_subscription(Clock, '/ssm/recorder/progress',
                             lambda m: progress.append(stamps.from_msg(m.clock)), qos.stream())
-    ex = SingleThreadedExecutor(context=ros_context)
+    ex = spin.make_executor(kind, ros_context)
     ex.add_node(rec)
     ex.add_node(src)
     try:

@@ -159,3 +159,54 @@ def test_chunks_bounded_and_flushed_before_close(tmp_path):
     b = bag.open_bag(tmp_path / 'b')  # closed: every message written is in the bag, readable
     assert b.counts() == {'/clock': 2001}
     assert b.verify() == 2001
+
+
+def test_message_index_record_is_mcaps_own_bytes():
+    from mcap.data_stream import RecordBuilder
+    from mcap.records import MessageIndex
+
+    from ssm_bag.chunks import message_index_record
+    rng = random.Random(3)
+    for n in (0, 1, 7, 300):
+        entries = [(rng.randrange(1 << 62), rng.randrange(1 << 40)) for _ in range(n)]
+        rb = RecordBuilder()
+        MessageIndex(channel_id=5, records=entries).write(rb)
+        assert message_index_record(5, [v for e in entries for v in e]) == rb.end()
+
+
+def test_message_indexes_point_at_their_messages(tmp_path):
+    # two streams (one of large messages), several chunks: every message index entry of the
+    # file, read with mcap's own stream reader, names the log time of the message it points at
+    import io
+
+    from mcap.records import Chunk, Message, MessageIndex
+    from mcap.stream_reader import StreamReader
+    import zstandard
+
+    from ssm_bag.chunks import StreamChunkWriter
+    out = io.BytesIO()
+    w = StreamChunkWriter(out, 'zstd')
+    sid = w.register_schema('s', 'ros2msg', b'')
+    small, big = (w.register_channel(t, 'cdr', sid, {}) for t in ('/small', '/big'))
+    sent = {small: [], big: []}
+    for k in range(500):
+        for cid, size, stream in ((small, 40 + k % 7, 'main'), (big, 16_000, 'big')):
+            data = bytes([k % 251]) * size
+            w.add_message(stream, cid, k * 1000 + cid, data, k)
+            sent[cid].append(data)
+        if k % 97 == 96:
+            w.close_all()
+    w.finish()
+    chunk, found = None, {small: [], big: []}
+    for record in StreamReader(io.BytesIO(out.getvalue()), emit_chunks=True,
+                               validate_crcs=True).records:
+        if isinstance(record, Chunk):
+            chunk = zstandard.ZstdDecompressor().decompress(record.data,
+                                                            max_output_size=record.uncompressed_size)
+        elif isinstance(record, MessageIndex):
+            for log_time, offset in record.records:
+                msg = next(StreamReader(io.BytesIO(chunk[offset:]), skip_magic=True).records)
+                assert isinstance(msg, Message) and msg.log_time == log_time
+                assert msg.channel_id == record.channel_id
+                found[record.channel_id].append(msg.data)
+    assert found == sent

@@ -27,13 +27,17 @@ from typing import BinaryIO, Callable
 
 from mcap.data_stream import RecordBuilder
 from mcap.opcode import Opcode
-from mcap.records import (Channel, Chunk, ChunkIndex, DataEnd, Footer, Header, MessageIndex,
+from mcap.records import (Channel, Chunk, ChunkIndex, DataEnd, Footer, Header,
                           Metadata, MetadataIndex, Schema, Statistics, SummaryOffset)
 
 MAGIC = b'\x89MCAP0\r\n'
 #: message record: opcode, record length, channel id, sequence, log time, publish time
 _MESSAGE_HEAD = struct.Struct('<BQHIQQ')
 _MESSAGE_FIXED = 2 + 4 + 8 + 8
+_MESSAGE_OPCODE = int(Opcode.MESSAGE)
+#: message index record: opcode, record length, channel id, byte length of the entries
+_INDEX_HEAD = struct.Struct('<BQHI')
+_INDEX_OPCODE = int(Opcode.MESSAGE_INDEX)
 COMPRESSIONS = ('none', 'zstd', 'lz4')
 #: zstd level of the chunks: 1 compresses the mostly black camera frames ~25x at a few
 #: ms per MB (level 3, zstd's default, gains a few % for about twice the CPU)
@@ -53,12 +57,28 @@ def compressor(name: str) -> tuple[str, Callable[[bytes], bytes]]:
     raise ValueError(f'compression {name!r} is not one of {", ".join(COMPRESSIONS)}')
 
 
+def message_index_record(channel_id: int, flat: list[int]) -> bytes:
+    """A message index record from ``[log time, offset, log time, offset, ...]``: the bytes
+    of ``mcap.records.MessageIndex.write`` in two ``struct`` calls instead of two per entry."""
+    n = len(flat) * 8
+    return (_INDEX_HEAD.pack(_INDEX_OPCODE, 2 + 4 + n, channel_id, n)
+            + struct.pack(f'<{len(flat)}Q', *flat))
+
+
 @dataclass
 class _OpenChunk:
-    """The records of one stream's open chunk and their message indexes."""
+    """The records of one stream's open chunk and their message indexes.
 
-    records: bytearray = field(default_factory=bytearray)
-    index: dict[int, list[tuple[int, int]]] = field(default_factory=dict)
+    The records are kept as a list of ``bytes`` parts (joined once when the chunk closes):
+    appending 16 kB camera frames to one ``bytearray`` cost 25 us per frame, most of it
+    ``realloc`` copying the growing chunk (other allocations in between keep it from growing
+    in place); a list append is well under 1 us and the join copies each byte once.
+    """
+
+    parts: list[bytes] = field(default_factory=list)
+    size: int = 0
+    #: channel id -> its message index as a flat list: log time, offset, log time, ...
+    index: dict[int, list[int]] = field(default_factory=dict)
     start: int = 0
     end: int = 0
     count: int = 0
@@ -115,15 +135,18 @@ class StreamChunkWriter:
         chunk = self._chunks.get(stream)
         if chunk is None:
             chunk = self._chunks[stream] = _OpenChunk()
-        records = chunk.records
-        offset = len(records)
-        records += _MESSAGE_HEAD.pack(Opcode.MESSAGE, _MESSAGE_FIXED + len(data), channel_id,
-                                      sequence & 0xFFFFFFFF, log_time, log_time)
-        records += data
+        offset = chunk.size
+        parts = chunk.parts
+        parts.append(_MESSAGE_HEAD.pack(_MESSAGE_OPCODE, _MESSAGE_FIXED + len(data), channel_id,
+                                        sequence & 0xFFFFFFFF, log_time, log_time))
+        # bytes are kept as they are (immutable); anything else is copied now
+        parts.append(data if type(data) is bytes else bytes(data))
+        chunk.size = size = offset + _MESSAGE_HEAD.size + len(data)
         entries = chunk.index.get(channel_id)
         if entries is None:
             entries = chunk.index[channel_id] = []
-        entries.append((log_time, offset))
+        entries.append(log_time)
+        entries.append(offset)
         if chunk.count == 0:
             chunk.start = chunk.end = log_time
         elif log_time < chunk.start:
@@ -132,7 +155,7 @@ class StreamChunkWriter:
             chunk.end = log_time
         chunk.count += 1
         self._counts[channel_id] += 1
-        return len(records)
+        return size
 
     def add_metadata(self, name: str, data: dict[str, str]) -> None:
         """Add a metadata record (after closing every open chunk)."""
@@ -155,7 +178,7 @@ class StreamChunkWriter:
         chunk = self._chunks.pop(stream, None)
         if chunk is None or chunk.count == 0:
             return False
-        raw = bytes(chunk.records)
+        raw = b''.join(chunk.parts)
         data = self._compress(raw)
         start = self._out.tell()
         rb = RecordBuilder()
@@ -163,12 +186,14 @@ class StreamChunkWriter:
               uncompressed_size=len(raw), uncompressed_crc=zlib.crc32(raw),
               compression=self._compression, data=data).write(rb)
         chunk_length = rb.count
+        pieces = [rb.end()]
         offsets = {}
-        for cid, entries in chunk.index.items():
-            offsets[cid] = start + rb.count
-            MessageIndex(channel_id=cid, records=entries).write(rb)
-        total = rb.count
-        self._out.write(rb.end())
+        total = chunk_length
+        for cid, flat in chunk.index.items():
+            offsets[cid] = start + total
+            pieces.append(message_index_record(cid, flat))
+            total += len(pieces[-1])
+        self._out.write(b''.join(pieces))
         self._out.flush()
         self._chunk_indexes.append(ChunkIndex(
             message_start_time=chunk.start, message_end_time=chunk.end,

@@ -36,6 +36,9 @@ EXIT_FAILURE = 1
 EXIT_BAD_PARAMETERS = 2
 
 EXECUTORS = ('events', 'single_threaded')
+#: ``ssm_common.batch_executor.BatchExecutor``: raw subscriptions taken in batches, for a node
+#: that only records (the recorder); not among ``EXECUTORS``, which suit every node
+BATCH = 'batch'
 
 #: Longest life after the first SIGINT/SIGTERM [s]; longer than the launcher's stop budget
 #: (``ssm_bringup.processes.STOP_BUDGET_S``), so a supervised stop never reaches it.
@@ -72,13 +75,16 @@ class StopFlag:
 
 
 def make_executor(kind: str, context) -> Executor:
-    """An executor of the given kind (``events`` or ``single_threaded``)."""
+    """An executor of the given kind (``events``, ``single_threaded`` or ``batch``)."""
+    if kind == BATCH:
+        from ssm_common.batch_executor import BatchExecutor
+        return BatchExecutor(context=context)
     if kind == 'events':
         from rclpy.experimental import EventsExecutor
         return EventsExecutor(context=context)
     if kind == 'single_threaded':
         return SingleThreadedExecutor(context=context)
-    raise ParameterError(f'executor: {kind!r} is not one of {", ".join(EXECUTORS)}')
+    raise ParameterError(f'executor: {kind!r} is not one of {", ".join(EXECUTORS + (BATCH,))}')
 
 
 def run(make_node: Callable[[object, StopFlag], Node], *, name: str,

@@ -20,5 +20,5 @@ recorder:
     compression: zstd
     drain_timeout: 2.0
     wait_for_publishers: true
-    executor: events
+    executor: batch
     custom_data: ''

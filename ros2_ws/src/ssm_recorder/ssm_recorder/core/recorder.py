@@ -83,7 +83,9 @@ class RecorderCore:
             newest = self._streams[topic]
             if newest is None or t > newest:
                 self._streams[topic] = t
-                consumed = self.consumed_ns()
+                # consumed_ns() <= t: below the next progress step there is nothing to report
+                consumed = (self.consumed_ns() if t // NS_PER_MS >= self._next_progress_k
+                            else None)
                 if consumed is not None and consumed // NS_PER_MS >= self._next_progress_k:
                     period = self.params.progress_period_steps
                     self._next_progress_k = (consumed // NS_PER_MS // period + 1) * period

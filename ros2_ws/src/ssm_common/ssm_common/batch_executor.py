@@ -1,0 +1,147 @@
+"""An rclpy executor that takes raw subscriptions' messages in batches: the recorder's.
+
+Why hand-written: a node that only takes messages (the recorder, ~6300 per sim second from
+ten topics) spent most of its CPU in rclpy's executors, not in its own work. Measured with
+rclpy 7.1.6 on the 2-core machine (docs/BENCHMARK.md, issue 17): the recorder process used
+68 us of CPU per message in the lockstep graph, of which 22 us were its callback (bag
+writer included); a subscriber process taking six 1 kHz raw streams used 147 us per message
+with ``SingleThreadedExecutor`` (it rebuilds its wait set from every node's entities for
+every message), 48 us with ``EventsExecutor`` (one wake-up of the executor thread per
+message) and 25 us with this loop, against ~20 us that Fast DDS itself spends receiving them
+(a subscriber that never takes). rclpy has neither a batch take nor a public wait-set API in
+Jazzy (no ``rclpy.wait_set``), so this uses the ``_rclpy.WaitSet`` binding the way
+``rclpy.executors.Executor._wait_for_ready_callbacks`` does.
+
+How: every ``spin_once`` is one *pass*: wait (at most ``SERVICE_PERIOD_S``, or the timeout
+given) until a raw subscription has data, then take every raw subscription's messages until
+its queue is empty (``Subscription.handle.take_message(msg_type, raw=True)``) and hand each
+to the subscription's callback, in the order the node created its subscriptions. Passes
+start at least ``BATCH_PERIOD_S`` apart, so that the messages of a millisecond or two
+arrive while the thread sleeps and one wake-up takes all of them. Everything else (timers,
+services such as the parameter services, QoS event handlers, non-raw subscriptions) is
+left to the ``SingleThreadedExecutor`` this class extends, which runs every
+``SERVICE_PERIOD_S`` (``can_execute`` hides the raw subscriptions from it).
+
+What it costs a lockstep graph: a message waits at most ``BATCH_PERIOD_S`` longer before
+it is taken. The recorder reports progress every 10 steps and the plant runs up to
+``sim.follower_window_steps`` (25) ahead of it, so 2 ms (2 steps at real time) never holds
+the plant back. Not for nodes whose output the next step waits for (camera, controller).
+Per-topic order is the order DDS delivered; the order between topics within a pass is the
+subscriptions' order (the recorder creates ``/clock`` first).
+"""
+from __future__ import annotations
+
+import time
+from typing import Optional
+
+from rclpy.exceptions import InvalidHandle
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from rclpy.subscription import Subscription
+
+#: shortest interval between two take passes [s]: the batch of a lockstep graph's 1-2 steps
+BATCH_PERIOD_S = 0.002
+#: how often timers, services and the other entities are served [s]; also the longest wait
+SERVICE_PERIOD_S = 0.02
+
+
+def _is_raw_subscription(entity: object) -> bool:
+    return isinstance(entity, Subscription) and entity.raw
+
+
+def _take_all(sub: Subscription) -> int:
+    """Take ``sub``'s messages until its queue is empty, each handed to its callback."""
+    handle, msg_type, callback = sub.handle, sub.msg_type, sub.callback
+    with_info = sub._callback_type is not Subscription.CallbackType.MessageOnly
+    n = 0
+    while True:
+        msg = handle.take_message(msg_type, True)
+        if msg is None:
+            return n
+        n += 1
+        if with_info:
+            callback(*msg)
+        else:
+            callback(msg[0])
+
+
+class BatchExecutor(SingleThreadedExecutor):
+    """``SingleThreadedExecutor`` whose raw subscriptions are taken in batches (module doc).
+
+    Args:
+        context: the rclpy context.
+        batch_period_s: shortest interval between take passes [s].
+        service_period_s: how often the other entities are served [s].
+    """
+
+    def __init__(self, *, context=None, batch_period_s: float = BATCH_PERIOD_S,
+                 service_period_s: float = SERVICE_PERIOD_S) -> None:
+        super().__init__(context=context)
+        self._batch_s = batch_period_s
+        self._service_s = service_period_s
+        self._last_pass = 0.0
+        self._next_service = 0.0
+        self._wait_set = None
+        self._wait_set_size = -1
+        #: messages taken by the passes so far (for tests and figures)
+        self.taken = 0
+
+    def can_execute(self, entity) -> bool:
+        """The base executor's rule, except that raw subscriptions are this class's."""
+        return not _is_raw_subscription(entity) and super().can_execute(entity)
+
+    def spin_once(self, timeout_sec: Optional[float] = None) -> None:
+        """One take pass (waiting up to ``timeout_sec``, at most ``SERVICE_PERIOD_S``), and
+        the other entities' ready callbacks when their period is due."""
+        now = time.monotonic()
+        if now >= self._next_service:
+            self._next_service = now + self._service_s
+            super().spin_once(timeout_sec=0)
+            now = time.monotonic()
+        wait_s = self._next_service - now
+        if timeout_sec is not None and timeout_sec >= 0:
+            wait_s = min(wait_s, timeout_sec)
+        idle = min(self._last_pass + self._batch_s - now, wait_s)
+        if idle > 0:  # let the next millisecond's messages arrive: one wake-up takes them all
+            time.sleep(idle)
+            wait_s -= idle
+        self._last_pass = time.monotonic()
+        self.take_pass(max(wait_s, 0.0))
+
+    def take_pass(self, timeout_s: float) -> int:
+        """Wait up to ``timeout_s`` [s] for data, take the queue of every raw subscription
+        that has data empty; return the number of messages taken."""
+        subs = [s for node in self.get_nodes() for s in node.subscriptions
+                if _is_raw_subscription(s)]
+        if not subs:
+            if timeout_s > 0:
+                time.sleep(timeout_s)
+            return 0
+        entered = []
+        taken = 0
+        try:
+            for sub in subs:  # held while in the wait set (rclpy's rule for every entity)
+                try:
+                    sub.handle.__enter__()
+                except InvalidHandle:  # destroyed meanwhile: skip it
+                    continue
+                entered.append(sub)
+            with self._context.handle:
+                wait_set = self._wait_set_for(len(entered))
+                wait_set.clear_entities()
+                slots = [wait_set.add_subscription(sub.handle) for sub in entered]
+                wait_set.wait(int(timeout_s * 1e9))
+                for sub, slot in zip(entered, slots):
+                    if wait_set.is_ready('subscription', slot):
+                        taken += _take_all(sub)
+        finally:
+            for sub in entered:
+                sub.handle.__exit__(None, None, None)
+        self.taken += taken
+        return taken
+
+    def _wait_set_for(self, n_subscriptions: int):
+        if self._wait_set is None or self._wait_set_size != n_subscriptions:
+            self._wait_set = _rclpy.WaitSet(n_subscriptions, 0, 0, 0, 0, 0, self._context.handle)
+            self._wait_set_size = n_subscriptions
+        return self._wait_set
