@@ -1,31 +1,34 @@
 """An rclpy executor that takes raw subscriptions' messages in batches: the recorder's.
 
 Why hand-written: a node that only takes messages (the recorder, ~6300 per sim second from
-ten topics) spent most of its CPU in rclpy's executors, not in its own work. Measured with
-rclpy 7.1.6 on the 2-core machine (docs/BENCHMARK.md, issue 17): the recorder process used
-68 us of CPU per message in the lockstep graph, of which 22 us were its callback (bag
-writer included); a subscriber process taking six 1 kHz raw streams used 147 us per message
-with ``SingleThreadedExecutor`` (it rebuilds its wait set from every node's entities for
-every message), 48 us with ``EventsExecutor`` (one wake-up of the executor thread per
-message) and 25 us with this loop, against ~20 us that Fast DDS itself spends receiving them
-(a subscriber that never takes). rclpy has neither a batch take nor a public wait-set API in
-Jazzy (no ``rclpy.wait_set``), so this uses the ``_rclpy.WaitSet`` binding the way
-``rclpy.executors.Executor._wait_for_ready_callbacks`` does.
+ten topics) spent most of its CPU in rclpy's executors, not in its own work. rclpy 7.1.6
+(Jazzy) has neither a batch take nor a public wait-set API (no ``rclpy.wait_set``), so this
+uses the ``_rclpy.WaitSet`` binding the way ``rclpy.executors.Executor._wait_for_ready_callbacks``
+does. Measured on the shared 2-core machine (docs/BENCHMARK.md, issue 17): a subscriber
+process taking six 1 kHz raw streams (nothing done with them) used 147 us of CPU per
+message with ``SingleThreadedExecutor`` (it rebuilds its wait set from every node's entities
+for every message), 38-48 us with ``EventsExecutor`` (a wake-up of the executor thread per
+message) and 28-30 us with this class (2 ms passes), of which ~18-28 us are Fast DDS receiving them (a
+subscriber that never takes). The recorder process in the five-process lockstep graph: 69 us
+per message with ``EventsExecutor``, 40-44 us with this class (its callback, bag writer
+included, ~14 us of it; Fast DDS's receive threads another ~15 us).
 
 How: every ``spin_once`` is one *pass*: wait (at most ``SERVICE_PERIOD_S``, or the timeout
 given) until a raw subscription has data, then take every raw subscription's messages until
 its queue is empty (``Subscription.handle.take_message(msg_type, raw=True)``) and hand each
 to the subscription's callback, in the order the node created its subscriptions. Passes
-start at least ``BATCH_PERIOD_S`` apart, so that the messages of a millisecond or two
-arrive while the thread sleeps and one wake-up takes all of them. Everything else (timers,
+start at least ``BATCH_PERIOD_S`` apart, so that the messages of a few steps arrive while
+the thread sleeps and one wake-up takes all of them. Everything else (timers,
 services such as the parameter services, QoS event handlers, non-raw subscriptions) is
 left to the ``SingleThreadedExecutor`` this class extends, which runs every
 ``SERVICE_PERIOD_S`` (``can_execute`` hides the raw subscriptions from it).
 
 What it costs a lockstep graph: a message waits at most ``BATCH_PERIOD_S`` longer before
 it is taken. The recorder reports progress every 10 steps and the plant runs up to
-``sim.follower_window_steps`` (25) ahead of it, so 2 ms (2 steps at real time) never holds
-the plant back. Not for nodes whose output the next step waits for (camera, controller).
+``sim.follower_window_steps`` (25) ahead of it, so at an RTF r the recorder's progress trails
+by at most 5 r + 10 steps: it holds the plant back only above RTF 3 (the five-process
+graph's messaging floor alone is ~1.5). Not for nodes whose output the next step waits for
+(camera, controller).
 Per-topic order is the order DDS delivered; the order between topics within a pass is the
 subscriptions' order (the recorder creates ``/clock`` first).
 """
@@ -39,10 +42,13 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.subscription import Subscription
 
-#: shortest interval between two take passes [s]: the batch of a lockstep graph's 1-2 steps
-BATCH_PERIOD_S = 0.002
-#: how often timers, services and the other entities are served [s]; also the longest wait
-SERVICE_PERIOD_S = 0.02
+#: shortest interval between two take passes [s] (measured in the lockstep graph: 2 ms gave
+#: 46-49 us of recorder CPU per message, 5 ms 40-44 us)
+BATCH_PERIOD_S = 0.005
+#: how often timers, services and the other entities are served [s]; also the longest wait.
+#: Each time costs a full rclpy wait-set build (~0.5 ms): every 20 ms that was ~10 us per
+#: recorded message; the recorder's timers are 0.1 s (chunk age, late progress) and 1 s
+SERVICE_PERIOD_S = 0.1
 
 
 def _is_raw_subscription(entity: object) -> bool:

@@ -3,7 +3,8 @@
 Measured with the rclpy 7.1.x wheels: ``EventsExecutor.spin()`` ignores SIGINT and
 SIGTERM (the C++ loop never returns to Python), and ``shutdown()`` from another thread
 can hang. ``spin_once(timeout_sec=...)`` in a Python loop with our own signal flag works
-for both executors at negligible idle cost (0.03 s CPU in 2 s), so every node runs that way.
+for both executors at negligible idle cost (0.03 s CPU in 2 s), so every node runs that way
+(the recorder's ``batch`` executor too: ``ssm_common.batch_executor``).
 
 Exit codes (documented in the README): 0 finished or stopped by a signal, 1 runtime
 failure (the node says why), 2 bad parameters. A node whose end is meaningful (the plant:

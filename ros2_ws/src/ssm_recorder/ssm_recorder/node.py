@@ -6,7 +6,10 @@ progress (rosgraph_msgs/Clock, reliable) on ``progress_topic``: every
 ``progress_period_steps`` steps, and on a 0.1 s wall timer when it advanced in between. QoS: 1 kHz streams reliable
 volatile keep-last ``STREAM_DEPTH``; latched topics reliable transient local depth 1.
 Runs under ``ssm_common.spin.run``: SIGINT / SIGTERM stop the spin loop, then ``close()``
-writes the MCAP summary, metadata.yaml and recording_report.json.
+writes the MCAP summary, metadata.yaml and recording_report.json. The process's executor is
+``executor`` (default ``batch``: ``ssm_common.batch_executor``, which takes every queue with
+data empty in passes at least 5 ms apart, for a fraction of the CPU rclpy's executors spend per
+message); the node itself works under any executor (``--compose`` runs it on the graph's).
 
 No progress is reported until every recorded stream (a topic with a stamp grid) has a
 matched publisher: DDS matches endpoints asynchronously, and under load a subscription

@@ -35,7 +35,7 @@ class RecorderParams:
                                       'late DDS match loses nothing; off to record streams that '
                                       'may never be published')
     executor: str = param('batch', 'rclpy executor that runs the subscriptions (batch: every '
-                          'queue with data taken empty, passes at least 2 ms apart, the least '
+                          'queue with data taken empty, passes at least 5 ms apart, the least '
                           'CPU; see ssm_common.batch_executor)',
                           choices=('batch', 'events', 'single_threaded'))
     custom_data: str = param('', 'comma-separated key=value pairs for metadata.yaml '
