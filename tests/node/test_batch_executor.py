@@ -82,3 +82,25 @@ def test_passes_are_at_least_the_batch_period_apart(ros_context):
     finally:
         ex.shutdown()
         node.destroy_node()
+
+
+def test_round_robin_hands_on_one_message_of_each_queue_in_turn():
+    from rclpy.subscription import Subscription
+
+    from ssm_common.batch_executor import take_round_robin
+    order: list[tuple[str, int]] = []
+
+    class FakeSub:  # the attributes take_round_robin uses, on a queue of k = 0, 1, ...
+        def __init__(self, name: str, n: int) -> None:
+            self.msg_type, self._callback_type = None, Subscription.CallbackType.MessageOnly
+            self.handle = self
+            self._queue = [(k, {}) for k in range(n)]
+            self.callback = lambda k: order.append((name, k))
+
+        def take_message(self, msg_type, raw):
+            return self._queue.pop(0) if self._queue else None
+
+    subs = [FakeSub('clock', 3), FakeSub('odom', 2), FakeSub('command', 4)]
+    assert take_round_robin(subs) == 9
+    assert order == [('clock', 0), ('odom', 0), ('command', 0), ('clock', 1), ('odom', 1),
+                     ('command', 1), ('clock', 2), ('command', 2), ('command', 3)]

@@ -14,9 +14,10 @@ per message with ``EventsExecutor``, 40-44 us with this class (its callback, bag
 included, ~14 us of it; Fast DDS's receive threads another ~15 us).
 
 How: every ``spin_once`` is one *pass*: wait (at most ``SERVICE_PERIOD_S``, or the timeout
-given) until a raw subscription has data, then take every raw subscription's messages until
-its queue is empty (``Subscription.handle.take_message(msg_type, raw=True)``) and hand each
-to the subscription's callback, in the order the node created its subscriptions. Passes
+given) until a raw subscription has data, then take the messages of every raw subscription
+(``Subscription.handle.take_message(msg_type, raw=True)``), one of each in turn
+(``take_round_robin``), until every queue is empty, and hand each to its subscription's
+callback. Passes
 start at least ``BATCH_PERIOD_S`` apart, so that the messages of a few steps arrive while
 the thread sleeps and one wake-up takes all of them. Everything else (timers,
 services such as the parameter services, QoS event handlers, non-raw subscriptions) is
@@ -29,8 +30,9 @@ it is taken. The recorder reports progress every 10 steps and the plant runs up 
 by at most 5 r + 10 steps: it holds the plant back only above RTF 3 (the five-process
 graph's messaging floor alone is ~1.5). Not for nodes whose output the next step waits for
 (camera, controller).
-Per-topic order is the order DDS delivered; the order between topics within a pass is the
-subscriptions' order (the recorder creates ``/clock`` first).
+Per-topic order is the order DDS delivered; between topics a pass hands on one message of
+each in turn, in the order the node created its subscriptions (the recorder's ``/clock``
+first).
 """
 from __future__ import annotations
 
@@ -55,20 +57,33 @@ def _is_raw_subscription(entity: object) -> bool:
     return isinstance(entity, Subscription) and entity.raw
 
 
-def _take_all(sub: Subscription) -> int:
-    """Take ``sub``'s messages until its queue is empty, each handed to its callback."""
-    handle, msg_type, callback = sub.handle, sub.msg_type, sub.callback
-    with_info = sub._callback_type is not Subscription.CallbackType.MessageOnly
-    n = 0
-    while True:
-        msg = handle.take_message(msg_type, True)
-        if msg is None:
-            return n
-        n += 1
-        if with_info:
-            callback(*msg)
-        else:
-            callback(msg[0])
+def _take_one(sub: Subscription) -> bool:
+    """Take one message of ``sub`` and hand it to its callback; False when none is waiting."""
+    msg = sub.handle.take_message(sub.msg_type, True)
+    if msg is None:
+        return False
+    if sub._callback_type is Subscription.CallbackType.MessageOnly:
+        sub.callback(msg[0])
+    else:
+        sub.callback(*msg)
+    return True
+
+
+def take_round_robin(subs: list[Subscription]) -> int:
+    """Take one message of each subscription in turn until every queue is empty; return
+    how many were taken.
+
+    In turn rather than one queue after the other: each 1 kHz stream has about the same
+    number of messages waiting (those of the last few steps), so the messages are handed on
+    step by step, close to the order they arrived in. A bag chunk closed in the middle of a
+    pass then ends at the same step on every topic (as with one message per wake-up),
+    instead of one topic a whole batch ahead of the others.
+    """
+    taken = 0
+    while subs:
+        subs = [sub for sub in subs if _take_one(sub)]
+        taken += len(subs)
+    return taken
 
 
 class BatchExecutor(SingleThreadedExecutor):
@@ -115,8 +130,8 @@ class BatchExecutor(SingleThreadedExecutor):
         self.take_pass(max(wait_s, 0.0))
 
     def take_pass(self, timeout_s: float) -> int:
-        """Wait up to ``timeout_s`` [s] for data, take the queue of every raw subscription
-        that has data empty; return the number of messages taken."""
+        """Wait up to ``timeout_s`` [s] for data, then take every raw subscription's queue
+        empty (``take_round_robin``); return the number of messages taken."""
         subs = [s for node in self.get_nodes() for s in node.subscriptions
                 if _is_raw_subscription(s)]
         if not subs:
@@ -135,11 +150,13 @@ class BatchExecutor(SingleThreadedExecutor):
             with self._context.handle:
                 wait_set = self._wait_set_for(len(entered))
                 wait_set.clear_entities()
-                slots = [wait_set.add_subscription(sub.handle) for sub in entered]
+                for sub in entered:
+                    wait_set.add_subscription(sub.handle)
                 wait_set.wait(int(timeout_s * 1e9))
-                for sub, slot in zip(entered, slots):
-                    if wait_set.is_ready('subscription', slot):
-                        taken += _take_all(sub)
+                # every queue, not only those ready when the wait returned: the others may have
+                # data by now, and a pass that took one topic but not another would leave the
+                # bag's chunks a batch ahead on the first (an empty take costs ~1 us)
+                taken = take_round_robin(entered)
         finally:
             for sub in entered:
                 sub.handle.__exit__(None, None, None)
