@@ -4,14 +4,14 @@ Why hand-written: a node that only takes messages (the recorder, ~6300 per sim s
 ten topics) spent most of its CPU in rclpy's executors, not in its own work. rclpy 7.1.6
 (Jazzy) has neither a batch take nor a public wait-set API (no ``rclpy.wait_set``), so this
 uses the ``_rclpy.WaitSet`` binding the way ``rclpy.executors.Executor._wait_for_ready_callbacks``
-does. Measured on the shared 2-core machine (docs/BENCHMARK.md, issue 17): a subscriber
-process taking six 1 kHz raw streams (nothing done with them) used 147 us of CPU per
-message with ``SingleThreadedExecutor`` (it rebuilds its wait set from every node's entities
-for every message), 38-48 us with ``EventsExecutor`` (a wake-up of the executor thread per
-message) and 28-30 us with this class (2 ms passes), of which ~18-28 us are Fast DDS receiving them (a
-subscriber that never takes). The recorder process in the five-process lockstep graph: 69 us
-per message with ``EventsExecutor``, 40-44 us with this class (its callback, bag writer
-included, ~14 us of it; Fast DDS's receive threads another ~15 us).
+does. Measured on the shared 2-core machine (docs/BENCHMARK.md, issue 17), a subscriber
+process taking the recorder's six 1 kHz raw streams and doing nothing with them
+(``python -m ssm_bench.take``): 44-53 us of CPU per message with ``EventsExecutor`` (a
+wake-up of the executor thread per message), 24-27 us with this class, 19-21 us with
+nobody taking (Fast DDS receiving them); ``SingleThreadedExecutor`` 83 us (it rebuilds
+its wait set from every node's entities for every message). The recorder process in the
+five-process lockstep graph: 0.54 CPU s per sim s with ``EventsExecutor``, 0.42 with this
+class (``./scripts/bench --only record``, start-up included).
 
 How: every ``spin_once`` is one *pass*: wait (at most ``SERVICE_PERIOD_S``, or the timeout
 given) until a raw subscription has data, then take the messages of every raw subscription
@@ -44,8 +44,9 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.subscription import Subscription
 
-#: shortest interval between two take passes [s] (measured in the lockstep graph: 2 ms gave
-#: 46-49 us of recorder CPU per message, 5 ms 40-44 us)
+#: shortest interval between two take passes [s]. The recorder's process CPU from its first
+#: message to its last, in ``./scripts/run --duration 5`` at load 9-10 (two runs each, read
+#: with a temporary timer): 46-49 us per message with 2 ms, 40-44 us with 5 ms
 BATCH_PERIOD_S = 0.005
 #: how often timers, services and the other entities are served [s]; also the longest wait.
 #: Each time costs a full rclpy wait-set build (~0.5 ms): every 20 ms that was ~10 us per
