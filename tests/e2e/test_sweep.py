@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import csv
 import json
-import os
 import signal
 import socket
 import subprocess
@@ -166,9 +165,12 @@ def test_a_worker_killed_mid_sweep_loses_nothing(spec_file, local, tmp_path):
 @pytest.mark.slow
 def test_an_interrupted_sweep_keeps_its_points_and_resumes(spec_file, local, tmp_path):
     out = tmp_path / 'sweep'
+    # started with SIGINT ignored, as a shell starts a script's background commands: the
+    # sweep must still stop on it (it installs its own handler, as the launcher does)
     proc = subprocess.Popen([sys.executable, '-m', 'ssm_sweep.cli', str(spec_file), '--out',
                              str(out), '--quiet', '--workers', '1'],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
     _wait_for_points(out, 1, proc)
     proc.send_signal(signal.SIGINT)
     _stdout, stderr = proc.communicate(timeout=60)

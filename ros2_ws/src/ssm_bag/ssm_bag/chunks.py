@@ -175,12 +175,46 @@ class StreamChunkWriter:
     def close_chunk(self, stream: str) -> bool:
         """Write ``stream``'s open chunk and its message indexes, hand them to the OS; return
         whether there was one."""
-        chunk = self._chunks.pop(stream, None)
-        if chunk is None or chunk.count == 0:
-            return False
+        return self._write_chunks([stream]) == 1
+
+    def close_all(self) -> int:
+        """Close every open chunk; return how many were written.
+
+        All of them go to the OS in one ``write``: compressed and framed first, so that a
+        process killed during a flush (the recorder's SIGKILL test) does not leave one
+        stream's chunk in the file and the other's not, one chunk apart (the camera stream
+        holds 64 frames per chunk). A write to a regular file can still be cut short by
+        SIGKILL, but only during the copy of the compressed bytes, not the compression.
+        """
+        return self._write_chunks(list(self._chunks))
+
+    def _write_chunks(self, streams: list[str]) -> int:
+        pos = self._out.tell()
+        blobs: list[bytes] = []
+        done: list[tuple[_OpenChunk, ChunkIndex]] = []
+        for stream in streams:
+            chunk = self._chunks.pop(stream, None)
+            if chunk is None or chunk.count == 0:
+                continue
+            blob, index = self._chunk_records(chunk, pos)
+            blobs.append(blob)
+            done.append((chunk, index))
+            pos += len(blob)
+        if not blobs:
+            return 0
+        self._out.write(blobs[0] if len(blobs) == 1 else b''.join(blobs))
+        self._out.flush()
+        for chunk, index in done:
+            self._chunk_indexes.append(index)
+            if self._start_time is None or chunk.start < self._start_time:
+                self._start_time = chunk.start
+            self._end_time = max(self._end_time, chunk.end)
+        return len(blobs)
+
+    def _chunk_records(self, chunk: _OpenChunk, start: int) -> tuple[bytes, ChunkIndex]:
+        """The Chunk record and its message indexes as written at file offset ``start``."""
         raw = b''.join(chunk.parts)
         data = self._compress(raw)
-        start = self._out.tell()
         rb = RecordBuilder()
         Chunk(message_start_time=chunk.start, message_end_time=chunk.end,
               uncompressed_size=len(raw), uncompressed_crc=zlib.crc32(raw),
@@ -193,22 +227,13 @@ class StreamChunkWriter:
             offsets[cid] = start + total
             pieces.append(message_index_record(cid, flat))
             total += len(pieces[-1])
-        self._out.write(b''.join(pieces))
-        self._out.flush()
-        self._chunk_indexes.append(ChunkIndex(
+        index = ChunkIndex(
             message_start_time=chunk.start, message_end_time=chunk.end,
             chunk_start_offset=start, chunk_length=chunk_length,
             message_index_offsets=offsets, message_index_length=total - chunk_length,
             compression=self._compression, compressed_size=len(data),
-            uncompressed_size=len(raw)))
-        if self._start_time is None or chunk.start < self._start_time:
-            self._start_time = chunk.start
-        self._end_time = max(self._end_time, chunk.end)
-        return True
-
-    def close_all(self) -> int:
-        """Close every open chunk; return how many were written."""
-        return sum(self.close_chunk(s) for s in list(self._chunks))
+            uncompressed_size=len(raw))
+        return b''.join(pieces), index
 
     # --- end -----------------------------------------------------------------------------
     def finish(self) -> None:

@@ -159,6 +159,9 @@ def run_points(points: list[Point], stability: Stability, out: Path, *, client, 
     done = failed = 0
     interrupted = False
     old_term = signal.signal(signal.SIGTERM, _raise_interrupt)
+    # Ctrl-C stops the sweep even when the process was started with SIGINT ignored (as a
+    # shell starts background commands of a script): the launcher does the same
+    old_int = signal.signal(signal.SIGINT, signal.default_int_handler)
     futures = {}
     try:
         for p in points:
@@ -196,6 +199,7 @@ def run_points(points: list[Point], stability: Stability, out: Path, *, client, 
         client.cancel(list(futures), force=True)
     finally:
         signal.signal(signal.SIGTERM, old_term)
+        signal.signal(signal.SIGINT, old_int)
         close_connection(client, cluster)
     return Outcome(done, failed, interrupted, wall, engine)
 
