@@ -98,8 +98,9 @@ def test_camera_frames_have_chunks_of_their_own(tmp_path):
     assert [t for t, _ in b.read_raw(IMAGE)] == [k * 1_000_000 for k in range(300)]
 
 
-def test_a_damaged_message_index_costs_no_message(synth, tmp_path):
-    """Message indexes lie outside the chunks' CRC: a reader must not trust them blindly."""
+def _copy_for_damage(synth, tmp_path):
+    """A copy of the synthetic bag to damage: (bag dir, mcap path, its bytes, its MCAP
+    summary, the odometry channel id)."""
     import shutil
     d = tmp_path / 'bag'
     shutil.copytree(synth, d)
@@ -108,6 +109,12 @@ def test_a_damaged_message_index_costs_no_message(synth, tmp_path):
     with open(path, 'rb') as f:
         summary = SeekingReader(f).get_summary()
     cid = next(c for c, ch in summary.channels.items() if ch.topic == ODOM)
+    return d, path, data, summary, cid
+
+
+def test_a_damaged_message_index_costs_no_message(synth, tmp_path):
+    """Message indexes lie outside the chunks' CRC: a reader must not trust them blindly."""
+    d, path, data, summary, cid = _copy_for_damage(synth, tmp_path)
     chunk = next(c for c in summary.chunk_indexes if cid in c.message_index_offsets)
     at = chunk.message_index_offsets[cid] + 1 + 8 + 2 + 4  # the first (time, offset) entry
     original = messages_in(synth)[ODOM]
@@ -156,14 +163,7 @@ def test_an_index_entry_pointing_into_the_next_chunk_is_not_taken(synth, tmp_pat
     """read_many cuts several chunks' records out of one buffer: an offset past its own chunk
     that lands exactly on the next chunk's first odometry record, with that record's log
     time, must not be taken for it."""
-    import shutil
-    d = tmp_path / 'bag'
-    shutil.copytree(synth, d)
-    path = d / 'bag_0.mcap'
-    data = bytearray(path.read_bytes())
-    with open(path, 'rb') as f:
-        summary = SeekingReader(f).get_summary()
-    cid = next(c for c, ch in summary.channels.items() if ch.topic == ODOM)
+    d, path, data, summary, cid = _copy_for_damage(synth, tmp_path)
     holding = sorted((c for c in summary.chunk_indexes if cid in c.message_index_offsets),
                      key=lambda c: c.chunk_start_offset)
     assert len(holding) > 2  # one read_many group holds several chunks of odometry
