@@ -22,6 +22,8 @@ import pytest
 
 from graph_runner import STOP_LIMIT_S, ensure_stopped, node_pid, start_launcher, wait_for_file_growth
 from ssm_bag.reader import open_bag
+from ssm_bag.writer import OWN_CHUNK_TYPES
+from ssm_recorder.core.params import RecorderParams
 
 pytestmark = [pytest.mark.e2e, pytest.mark.slow]  # each test starts the whole graph
 
@@ -111,6 +113,23 @@ def test_analysis_refuses_the_damaged_bag_naming_the_repair_command(killed_run):
     print(f'analysis refused in {took:.2f} s: {lines[0][:120]}')
 
 
+def _own_chunk_messages(bag, topic: str) -> int:
+    """How many messages of ``topic`` one chunk of its own holds (0: it shares the main
+    chunks with /clock). The writer flushes every stream's chunk in one write, main stream
+    first; the test kills the recorder the moment the file grows, i.e. often during that
+    write, and a write cut short by SIGKILL keeps the main chunk and drops the camera's: at
+    most one camera chunk (max_chunk_bytes of frames, 64 at 1 MiB) more than the pipeline's
+    last few messages, well inside the max_chunk_age bound (0.5 s = 500 frames)."""
+    if bag.topics()[topic] not in OWN_CHUNK_TYPES:
+        return 0
+    size = len(next(d for _, d in bag.read_raw(topic)))
+    return -(-RecorderParams().max_chunk_bytes // (size + MCAP_MESSAGE_HEAD))
+
+
+#: bytes of an MCAP Message record besides its data: opcode, length, channel, sequence, times
+MCAP_MESSAGE_HEAD = 1 + 8 + 2 + 4 + 8 + 8
+
+
 def test_repair_recovers_all_but_the_last_second_and_reports_the_loss(killed_run):
     out = killed_run['out']
     bag = out / 'bag'
@@ -126,8 +145,12 @@ def test_repair_recovers_all_but_the_last_second_and_reports_the_loss(killed_run
     for topic, r in report['topics'].items():
         assert counts[topic] == r['count'], topic
         if r['expected'] is not None:  # the loss reported is exactly what the grid says is gone
-            assert r['missing'] == r['expected'] - r['count'] >= 0, (topic, r)
-            assert r['missing'] <= 5, (topic, r)  # only the pipeline's last few messages
+            assert r['missing'] == max(0, r['expected'] - r['count']), (topic, r)
+            assert r['missing'] <= 5 + _own_chunk_messages(b, topic), (topic, r)
+            # the recorder's batch executor takes one message of each topic in turn, so at the
+            # cut a topic may be a pass (5 ms: 5 steps) past the last /clock, never more
+            assert r['count'] - r['expected'] <= 5, (topic, r)
+
     # the plant's log says where the run was when the launcher stopped it
     plant_log = (out / 'logs' / 'vehicle_sim.log').read_text()
     m = re.search(r'stopped at t = ([0-9.]+) s', plant_log)

@@ -180,11 +180,14 @@ class StreamChunkWriter:
     def close_all(self) -> int:
         """Close every open chunk; return how many were written.
 
-        All of them go to the OS in one ``write``: compressed and framed first, so that a
-        process killed during a flush (the recorder's SIGKILL test) does not leave one
-        stream's chunk in the file and the other's not, one chunk apart (the camera stream
-        holds 64 frames per chunk). A write to a regular file can still be cut short by
-        SIGKILL, but only during the copy of the compressed bytes, not the compression.
+        All of them go to the OS in one ``write``, compressed and framed first (the streams
+        in the order they were opened: the recorder's main stream, which holds /clock,
+        first), so that the window in which a killed process leaves one stream's chunk in
+        the file and not the other's is the copy of the compressed bytes, not the
+        compression too. A write to a regular file can still be cut short by SIGKILL (the
+        kernel checks for it between pages): then the file ends with the main chunk and
+        without the camera's, so the camera stream ends at most one chunk earlier (64
+        frames at 1 MiB) than the others; ``scripts/bag repair`` reports it as missing.
         """
         return self._write_chunks(list(self._chunks))
 

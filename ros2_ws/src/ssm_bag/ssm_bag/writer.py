@@ -16,8 +16,9 @@ reads or decompresses a camera frame. Chunk compression ``none``, ``zstd`` or ``
 
 Crash safety: the open chunks of all streams are closed and handed to the OS together when
 one of them holds ``max_chunk_bytes`` or the oldest message is ``max_chunk_age_s`` wall
-seconds old, so a killed recorder loses at most that much, the same stretch of every topic;
-``scripts/bag repair`` recovers the rest.
+seconds old, so a killed recorder loses at most that much, the same stretch of every topic
+(killed during a flush's write, the camera's stream may end one chunk earlier: see
+``StreamChunkWriter.close_all``); ``scripts/bag repair`` recovers the rest.
 """
 from __future__ import annotations
 
