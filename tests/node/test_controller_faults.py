@@ -15,7 +15,7 @@ from rclpy.exceptions import InvalidParameterTypeException
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import Image, JointState
 
-from faults_support import graph, matched, spin_until
+from faults_support import graph, matched, spin_for, spin_until
 from ssm_common import named_values, qos, stamps
 from ssm_controller.node import ControllerNode
 
@@ -79,6 +79,28 @@ def test_bad_frames_are_refused_counted_throttled_and_the_node_goes_on(capfd):
     # 8 refusals within well under a second: one log line (throttled to 1/s), naming the first
     assert 1 <= len(refusals) <= 2, refusals
     assert 'not mono8' in err or 'expected' in refusals[0]
+
+
+def test_sync_latest_answers_a_frame_that_came_before_any_joint_state():
+    """inputs.sync latest: the first frame may arrive before the first joint state (DDS
+    gives no order between topics); it is answered when the joint state comes, else a
+    lockstep plant would wait for its command until lockstep_timeout."""
+    with graph(ControllerNode, '-p', 'inputs.sync:=latest') as (node, driver, ex, stop):
+        commands: list[int] = []
+        pub_img = driver.create_publisher(Image, '/ssm/camera/image_raw', qos.stream())
+        pub_js = driver.create_publisher(JointState, '/ssm/vehicle/joint_states', qos.stream())
+        sub = driver.create_subscription(JointState, '/ssm/controller/command',
+                                         lambda m: commands.append(stamps.from_msg(m.header.stamp)),
+                                         qos.stream())
+        spin_until(ex, lambda: matched(pub_img, pub_js, sub), 'discovery')
+        pub_img.publish(_image(0))
+        spin_for(ex, 0.3)
+        assert commands == []  # no joint state yet: nothing to steer with
+        pub_js.publish(_joints(0))
+        spin_until(ex, lambda: commands == [0], 'the command for frame 0')
+        pub_img.publish(_image(MS))
+        spin_until(ex, lambda: commands == [0, MS], 'the next frame, with the newest joints')
+        assert not stop.event.is_set()
 
 
 @pytest.mark.parametrize('value,needle', [

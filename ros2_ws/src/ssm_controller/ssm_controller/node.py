@@ -81,6 +81,8 @@ class ControllerNode(Node):
         self.rejected = 0
         self._pairs: StampPairer[raw_cdr.ImageData, tuple[float, float]] = StampPairer()
         self._latest_joints: tuple[float, float] | None = None
+        #: sync latest: the newest frame that came before the first joint state
+        self._waiting_frame: tuple[int, raw_cdr.ImageData] | None = None
 
         inputs = input_qos(p.inputs)
         # raw: frames, joint states and commands are serialized CDR (ssm_common.raw_cdr), which
@@ -129,6 +131,10 @@ class ControllerNode(Node):
             return
         if self.params.inputs.sync == 'latest':
             self._latest_joints = angles
+            if self._waiting_frame is not None:  # the newest frame came before any joint state
+                t_ns, frame = self._waiting_frame
+                self._waiting_frame = None
+                self._control(t_ns, frame, angles)
             return
         pair = self._pairs.add_b(msg.t_ns, angles)
         if pair is not None:
@@ -144,6 +150,8 @@ class ControllerNode(Node):
         if self.params.inputs.sync == 'latest':
             if self._latest_joints is not None:
                 self._control(t_ns, msg, self._latest_joints)
+            else:  # answered when the first joint state comes (a lockstep plant waits for it)
+                self._waiting_frame = (t_ns, msg)
             return
         last = self._pairs.last_paired
         if last is not None and t_ns <= last:
