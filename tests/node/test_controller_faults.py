@@ -47,15 +47,22 @@ BAD = [
 ]
 
 
+def _wired(driver, ex):
+    """Publishers of frames and joint states and the stamps of the commands that come back,
+    once DDS matched them: ``(pub_img, pub_js, commands)``."""
+    commands: list[int] = []
+    pub_img = driver.create_publisher(Image, '/ssm/camera/image_raw', qos.stream())
+    pub_js = driver.create_publisher(JointState, '/ssm/vehicle/joint_states', qos.stream())
+    sub = driver.create_subscription(JointState, '/ssm/controller/command',
+                                     lambda m: commands.append(stamps.from_msg(m.header.stamp)),
+                                     qos.stream())
+    spin_until(ex, lambda: matched(pub_img, pub_js, sub), 'discovery')
+    return pub_img, pub_js, commands
+
+
 def test_bad_frames_are_refused_counted_throttled_and_the_node_goes_on(capfd):
     with graph(ControllerNode) as (node, driver, ex, stop):
-        commands: list[int] = []
-        pub_img = driver.create_publisher(Image, '/ssm/camera/image_raw', qos.stream())
-        pub_js = driver.create_publisher(JointState, '/ssm/vehicle/joint_states', qos.stream())
-        sub = driver.create_subscription(JointState, '/ssm/controller/command',
-                                         lambda m: commands.append(stamps.from_msg(m.header.stamp)),
-                                         qos.stream())
-        spin_until(ex, lambda: matched(pub_img, pub_js, sub), 'discovery')
+        pub_img, pub_js, commands = _wired(driver, ex)
         for k, (_what, img_kw, js_kw) in enumerate(BAD):
             pub_js.publish(_joints(k * MS, **js_kw))
             pub_img.publish(_image(k * MS, **img_kw))
@@ -86,13 +93,7 @@ def test_sync_latest_answers_a_frame_that_came_before_any_joint_state():
     gives no order between topics); it is answered when the joint state comes, else a
     lockstep plant would wait for its command until lockstep_timeout."""
     with graph(ControllerNode, '-p', 'inputs.sync:=latest') as (node, driver, ex, stop):
-        commands: list[int] = []
-        pub_img = driver.create_publisher(Image, '/ssm/camera/image_raw', qos.stream())
-        pub_js = driver.create_publisher(JointState, '/ssm/vehicle/joint_states', qos.stream())
-        sub = driver.create_subscription(JointState, '/ssm/controller/command',
-                                         lambda m: commands.append(stamps.from_msg(m.header.stamp)),
-                                         qos.stream())
-        spin_until(ex, lambda: matched(pub_img, pub_js, sub), 'discovery')
+        pub_img, pub_js, commands = _wired(driver, ex)
         pub_img.publish(_image(0))
         spin_for(ex, 0.3)
         assert commands == []  # no joint state yet: nothing to steer with
