@@ -23,7 +23,9 @@ import pytest
 from graph_runner import STOP_LIMIT_S, ensure_stopped, node_pid, start_launcher, wait_for_file_growth
 from ssm_bag.reader import open_bag
 from ssm_bag.writer import OWN_CHUNK_TYPES
+from ssm_common.topics import expected_count, spec_for
 from ssm_recorder.core.params import RecorderParams
+from ssm_vehicle_sim.core.params import STEP_NS, RosParams, SimParams
 
 pytestmark = [pytest.mark.e2e, pytest.mark.slow]  # each test starts the whole graph
 
@@ -126,6 +128,20 @@ def _own_chunk_messages(bag, topic: str) -> int:
     return -(-RecorderParams().max_chunk_bytes // (size + MCAP_MESSAGE_HEAD))
 
 
+def _follower_lag_messages(topic: str) -> int:
+    """How many messages of ``topic`` its publisher may still owe when the recorder dies, if
+    that publisher is a follower (mocap: it answers odometry, and the plant only waits for it
+    to be within ``sim.follower_window_steps`` of the plant's step, see ARCHITECTURE.md
+    "Time"); 0 for the topics of the lockstep loop itself. The messages of a window: 25 ms of
+    mocap are exactly 6 samples."""
+    namespaces = {f.rsplit('/', 1)[0] + '/' for f in RosParams().followers}
+    if not any(topic.startswith(ns) for ns in namespaces):
+        return 0
+    window_ns = SimParams().follower_window_steps * STEP_NS
+    spec = spec_for(topic)
+    return expected_count(spec, 0, window_ns) - 1  # samples in (0, window]: not the one at 0
+
+
 #: bytes of an MCAP Message record besides its data: opcode, length, channel, sequence, times
 MCAP_MESSAGE_HEAD = 1 + 8 + 2 + 4 + 8 + 8
 
@@ -146,7 +162,8 @@ def test_repair_recovers_all_but_the_last_second_and_reports_the_loss(killed_run
         assert counts[topic] == r['count'], topic
         if r['expected'] is not None:  # the loss reported is exactly what the grid says is gone
             assert r['missing'] == max(0, r['expected'] - r['count']), (topic, r)
-            assert r['missing'] <= 5 + _own_chunk_messages(b, topic), (topic, r)
+            assert r['missing'] <= 5 + _own_chunk_messages(b, topic) + \
+                _follower_lag_messages(topic), (topic, r)
             # the recorder's batch executor takes one message of each topic in turn, so at the
             # cut a topic may be a pass (5 ms: 5 steps) past the last /clock, never more
             assert r['count'] - r['expected'] <= 5, (topic, r)
