@@ -17,7 +17,7 @@ from websockets.sync.client import connect
 
 from graph_runner import ensure_stopped, start_launcher, stop
 from ssm_bag.writer import deserialize
-from ssm_view.node import VIEW_TOPICS
+from ssm_view.core.params import ViewParams
 
 pytestmark = [pytest.mark.e2e, pytest.mark.slow]  # records or plays a run of the whole graph
 
@@ -40,6 +40,9 @@ def _connect(port: int, timeout: float):
             if time.monotonic() > deadline:
                 raise
             time.sleep(0.2)
+
+
+VIEW_TOPICS = ViewParams().topics  # what --foxglove serves: the layout's topics
 
 
 def test_live_view_advertises_and_forwards_every_topic(tmp_path):
@@ -74,7 +77,7 @@ def test_live_view_advertises_and_forwards_every_topic(tmp_path):
         image = decoded['/ssm/camera/image_raw']
         assert (image.width, image.height, image.encoding) == (128, 128, 'mono8')
         assert decoded['/ssm/controller/state'].data in ('tracking', 'lost')
-        assert list(decoded['/ssm/vehicle/joint_states'].name) == ['camera_arm', 'rear_steer', 'front_steer']
+        assert list(decoded['/ssm/vehicle/tyre_state'].name)[:2] == ['front_slip_angle', 'rear_slip_angle']
         code, out, err = stop(proc) if proc.poll() is None else (proc.wait(), '', '')
     finally:
         ensure_stopped(proc)

@@ -1,6 +1,7 @@
 """ssm_view's ROS-free core: decimation intervals, the decimator, the stamp reader, params."""
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pytest
@@ -10,7 +11,8 @@ from ssm_common import raw_cdr
 from ssm_common.params import ParameterError, flatten_defaults, flat_params, from_flat
 from ssm_common.topics import TOPICS
 from ssm_view.core.decimate import Decimator, header_stamp_ns, interval_for
-from ssm_view.core.params import ViewParams
+from ssm_view.core.params import LAYOUT_TOPICS, VIEWABLE_TOPICS, ViewParams
+from ssm_view.layout import referenced_paths, split_path
 
 
 def test_intervals_frames_at_image_rate_fast_streams_at_scalar_rate_the_rest_whole():
@@ -64,8 +66,27 @@ def test_header_stamp_big_endian_and_short_input():
 def test_params_yaml_mirrors_the_dataclass_and_bad_values_are_refused():
     path = Path(__file__).resolve().parents[3] / 'ros2_ws/src/ssm_view/config/view.yaml'
     doc = yaml.safe_load(path.read_text())
-    assert flat_params(doc['view']['ros__parameters']) == flatten_defaults(ViewParams)
+    plain = {k: list(v) if isinstance(v, tuple) else v for k, v in flatten_defaults(ViewParams).items()}
+    assert flat_params(doc['view']['ros__parameters']) == plain
     with pytest.raises(ParameterError, match='port'):
         from_flat(ViewParams, {'port': 70000})
     with pytest.raises(ParameterError, match='host'):
         from_flat(ViewParams, {'host': ' '})
+    with pytest.raises(ParameterError, match=r'topics: /ssm/nope cannot be served; allowed: /clock'):
+        from_flat(ViewParams, {'topics': ['/ssm/vehicle/odom', '/ssm/nope']})
+    with pytest.raises(ParameterError, match='topics: empty; give at least one of /clock'):
+        from_flat(ViewParams, {'topics': []})
+    with pytest.raises(ParameterError, match='topics: /clock given twice'):
+        from_flat(ViewParams, {'topics': ['/clock', '/clock']})
+    assert from_flat(ViewParams, {'topics': list(VIEWABLE_TOPICS)}).topics == VIEWABLE_TOPICS
+
+
+def test_the_view_serves_by_default_every_topic_the_shipped_layout_shows():
+    doc = json.loads((Path(__file__).resolve().parents[3] / 'foxglove' / 'ssm.json').read_text())
+    shown = {split_path(path, set(VIEWABLE_TOPICS))[0] for path, _ in referenced_paths(doc)}
+    shown |= {t for t in VIEWABLE_TOPICS if f'"{t}"' in json.dumps(doc)}  # panels naming a topic
+    assert len(shown) >= 6, shown
+    assert shown <= set(ViewParams().topics), shown - set(ViewParams().topics)
+    # and nothing else of the 1 kHz streams: each costs the graph a delivery per message
+    fast = {t for t in LAYOUT_TOPICS if TOPICS[t].grid == 'period' and TOPICS[t].period_ns == 1_000_000}
+    assert fast <= shown, fast - shown

@@ -2,6 +2,7 @@
 
     scripts/view                       # ws://127.0.0.1:8765, the graph on $ROS_DOMAIN_ID
     scripts/view --domain 3 --port 9000 --image-rate 10
+    scripts/view --all-topics          # also /clock, joint_states and the command
 
 Connect Foxglove to the printed address ("Open connection" > Foxglove WebSocket) and load
 foxglove/ssm.json. Ctrl-C stops it; the graph does not notice (the view is not a follower).
@@ -13,7 +14,7 @@ import argparse
 import os
 import sys
 
-from ssm_view.core.params import ViewParams
+from ssm_view.core.params import VIEWABLE_TOPICS, ViewParams
 
 
 def ros_args(args: argparse.Namespace) -> list[str]:
@@ -23,10 +24,14 @@ def ros_args(args: argparse.Namespace) -> list[str]:
         value = getattr(args, name)
         if value is not None:
             out += ['-p', f'{name}:={value}']
+    topics = VIEWABLE_TOPICS if args.all_topics else args.topics
+    if topics:
+        out += ['-p', 'topics:=[' + ','.join(f"'{t}'" for t in topics) + ']']
     return out
 
 
-def main(argv: list[str] | None = None) -> int:
+def parser() -> argparse.ArgumentParser:
+    """The command line of ``scripts/view``."""
     defaults = ViewParams()
     ap = argparse.ArgumentParser(prog='scripts/view', description=__doc__.split('\n')[0])
     ap.add_argument('--host', help=f'bind address (default {defaults.host}; another address '
@@ -37,14 +42,25 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--scalar-rate', dest='scalar_rate', type=float,
                     help=f'messages of each fast stream per wall second (default '
                          f'{defaults.scalar_rate:g})')
+    which = ap.add_mutually_exclusive_group()
+    which.add_argument('--topics', nargs='+', metavar='TOPIC',
+                       help='topics to serve (default: the layout\'s, ' +
+                            ' '.join(defaults.topics) + ')')
+    which.add_argument('--all-topics', action='store_true',
+                       help='serve every topic it can (' + ' '.join(VIEWABLE_TOPICS) + '); each '
+                            'extra 1 kHz stream costs the graph a delivery per message')
     ap.add_argument('--domain', type=int, help='ROS_DOMAIN_ID of the graph (default: the '
                                                'environment\'s; ./scripts/run prints its own)')
-    args = ap.parse_args(argv)
+    return ap
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser().parse_args(argv)
     if args.domain is not None:
         os.environ['ROS_DOMAIN_ID'] = str(args.domain)
     from ssm_common import spin
     from ssm_view.node import ViewNode
-    return spin.run(ViewNode, name='view', args=ros_args(args), executor='single_threaded')
+    return spin.run(ViewNode, name='view', args=ros_args(args), executor='events')
 
 
 if __name__ == '__main__':

@@ -1,8 +1,8 @@
 """Node ``view``: the graph's topics, decimated, on a Foxglove WebSocket server (foxglove-sdk).
 
 Open ``ws://HOST:PORT`` in Foxglove ("Open connection", Foxglove WebSocket) to watch a run
-while it happens; load ``foxglove/ssm.json`` for the layout. Each topic of the contract
-(``ssm_common.topics``) becomes a channel with its ROS 2 message definition (``ros2msg``,
+while it happens; load ``foxglove/ssm.json`` for the layout. Each topic of its ``topics``
+parameter (default: the layout's, ``core.params.LAYOUT_TOPICS``) becomes a channel with its ROS 2 message definition (``ros2msg``,
 from the rosbags Jazzy typestore, as in the bags) and the CDR bytes as they came off the
 graph (raw subscriptions: no conversion), with log time = the message's stamp (sim time).
 Frames are forwarded at ``image_rate``, the fast streams at ``scalar_rate`` (wall clock),
@@ -19,7 +19,12 @@ keep-last 1 on a second node, ``view_sampler``, that no executor spins, so DDS k
 each topic's newest message, and a wall-clock timer at the fastest forwarding rate takes
 that newest message of every topic that is due (``Subscription.handle.take_message``, the
 call rclpy's own ``wait_for_message`` and executor make). Only the slow topics (the
-controller log, latched topics) arrive by callback. The server drops what a slow client cannot
+controller log, latched topics) arrive by callback. The node spins on rclpy's
+EventsExecutor: with the SingleThreadedExecutor the view's main thread cost 3.6 CPU s in an
+8 s run, with the EventsExecutor 1.6 (``py-spy``: the single-threaded executor rebuilt its
+wait set at every timer tick). What remains, per sim second of a lockstep run at RTF 0.8
+(thread CPU from /proc, 2026-12-18): 0.10 s DDS receive (31 us per message of the 3240 the
+layout's topics bring every sim second), 0.08 s Python, 0.03 s the WebSocket server. The server drops what a slow client cannot
 take (foxglove-sdk's per-client backlog). A latched topic's newest message is forwarded again
 when a client subscribes to it (within ``RESEND_PERIOD_S``), so a viewer that connects
 mid-run still gets camera_info and the controller state.
@@ -37,12 +42,9 @@ from ssm_bag.writer import typestore
 from ssm_common import qos, spin
 from ssm_common.msg_class import message_class
 from ssm_common.ros_params import declare_params
-from ssm_common.topics import DEFAULT_TOPICS, TOPICS, TopicSpec
+from ssm_common.topics import TOPICS, TopicSpec
 from ssm_view.core.decimate import Decimator, header_stamp_ns, interval_for
 from ssm_view.core.params import ViewParams
-
-#: the topics the view forwards: what the recorder records, and the plant's status
-VIEW_TOPICS: tuple[str, ...] = DEFAULT_TOPICS + ('/ssm/vehicle/status',)
 #: depth of the best-effort stream subscriptions (the view wants the newest, not all)
 STREAM_VIEW_DEPTH = 10
 #: depth of the sampled (decimated) streams: DDS keeps only the newest message
@@ -80,7 +82,7 @@ def view_qos(spec: TopicSpec, depth: int = STREAM_VIEW_DEPTH) -> QoSProfile:
 
 
 class ViewNode(Node):
-    """Subscribes to ``VIEW_TOPICS`` and forwards them to the Foxglove server it runs."""
+    """Subscribes to the ``topics`` parameter's topics and forwards them to the Foxglove server it runs."""
 
     def __init__(self, context, stop: spin.StopFlag | None = None, **kwargs) -> None:
         super().__init__('view', context=context, **kwargs)
@@ -104,7 +106,7 @@ class ViewNode(Node):
         self._sampler = Node('view_sampler', context=context)
         self._sampled: list[tuple[str, object, bool]] = []  # (topic, subscription, stamped)
         intervals = []
-        for name in VIEW_TOPICS:
+        for name in p.topics:
             spec = TOPICS[name]
             text, _ = ts.generate_msgdef(spec.msgtype, ros_version=2)
             self.channels[name] = foxglove.Channel(
@@ -184,4 +186,4 @@ def _never_called(_data: bytes) -> None:
 
 def main(args=None) -> None:
     """Console script ``view``."""
-    sys.exit(spin.run(ViewNode, name='view', args=args, executor='single_threaded'))
+    sys.exit(spin.run(ViewNode, name='view', args=args, executor='events'))
