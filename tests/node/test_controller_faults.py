@@ -123,7 +123,7 @@ def test_run_time_change_of_kp_is_refused_with_the_bound_and_old_value_kept(valu
         assert needle in reason, reason
         assert node.params.kp == 0.8 and node.get_parameter('kp').value == 0.8
         ok = node.set_parameters([Parameter('kp', Parameter.Type.DOUBLE, 1.5)])[0]
-        assert ok.successful and node.params.kp == 1.5 and node.core.params.kp == 1.5
+        assert ok.successful and node.params.kp == 1.5 and node.session.core.params.kp == 1.5
 
 
 def test_run_time_change_of_a_read_only_parameter_is_refused():

@@ -3,7 +3,7 @@ input (hypothesis). Each either raises its package's documented exception or ret
 within its documented bounds; nothing else (no crash, no hang, no NaN command).
 
 Cores: image decoding (serialized CDR through ``ssm_common.raw_cdr.read_image`` and
-``ssm_controller.node.image_array``) + detection + control law, command parsing (serialized
+``ssm_controller.core.session.image_array``) + detection + control law, command parsing (serialized
 CDR through ``ssm_vehicle_sim.node.command_from_cdr``) + schedule + plant step, state
 feeding of the mocap emulator, the camera renderer, CDR stamp reading, scenario loading.
 """
@@ -26,7 +26,7 @@ from ssm_common import raw_cdr
 from ssm_controller.core.errors import ControllerError
 from ssm_controller.core.law import SsmController
 from ssm_controller.core.params import ControllerParams
-from ssm_controller.node import image_array
+from ssm_controller.core.session import image_array
 from ssm_mocap.core import MocapEmulator, MocapError, MocapParams
 from ssm_bringup import scenario as scn
 from ssm_bag.cdr import stamp_ns

@@ -1,11 +1,9 @@
 """The controller, open loop, on a bag's recorded frames and joint states (``scripts/replay``).
 
 ``ControllerReplay`` is fed the recorded CDR bytes of ``/ssm/camera/image_raw`` and
-``/ssm/vehicle/joint_states`` in log-time order and handles them as the controller node's
-callbacks do (``ssm_controller.node``): the same readers (``raw_cdr.read_image`` /
-``read_joint_state``), the same conversions (``image_array``, ``joint_positions``), the same
-stamp pairing (``StampPairer``, exact sync), the same core (``SsmController.on_frame``) and
-the same writers for the command and log bytes. So with the recorded parameters the
+``/ssm/vehicle/joint_states`` in log-time order and hands them to the very object the
+controller node's callbacks hand them to (``ssm_controller.core.session.ControllerSession``:
+the same readers, pairing, core and writers of the command and log bytes). So with the recorded parameters the
 replayed commands are the recorded ones byte for byte, and with changed ones they show what
 the change does to the controller's answers.
 
@@ -28,15 +26,9 @@ from typing import Any, Iterable
 import yaml
 
 from ssm_bag import Bag
-from ssm_common import raw_cdr
-from ssm_common.pairing import StampPairer
 from ssm_common.params import ParameterError, flat_params, from_flat
-from ssm_controller.core.errors import ControllerError
-from ssm_controller.core.geometry import Intrinsics
-from ssm_controller.core.law import SsmController
 from ssm_controller.core.params import ControllerParams
-from ssm_controller.core.record import LOG_FIELDS
-from ssm_controller.node import COMMAND_JOINTS, image_array, joint_positions
+from ssm_controller.core.session import Answer, ControllerSession
 from ssm_playback.stream import PlaybackError
 
 IMAGE, JOINTS, INFO = '/ssm/camera/image_raw', '/ssm/vehicle/joint_states', '/ssm/camera/camera_info'
@@ -120,60 +112,27 @@ class ControllerReplay:
             raise ReplayError(f'controller.inputs.sync is {params.inputs.sync!r}: a replay pairs '
                               f'frames and joint states by stamp, which only sync "exact" '
                               f'(the simulation\'s) does; "latest" depends on arrival order')
-        self.core = SsmController(params)
-        self._pairs: StampPairer[raw_cdr.ImageData, tuple[float, float]] = StampPairer()
-        self._cmd = raw_cdr.JointStateWriter(COMMAND_JOINTS)
-        self._log = raw_cdr.JointStateWriter(LOG_FIELDS)
         self.out = ReplayOutput()
+        self.session = ControllerSession(params, self.out.refused.append)
 
     def on_info(self, k: list[float], width: int, height: int) -> None:
         """The recorded camera_info's intrinsics."""
-        try:
-            self.core.set_intrinsics(Intrinsics.from_k(list(k), width, height))
-        except ControllerError as exc:
-            self.out.refused.append(f'camera_info: {exc}')
+        self.session.on_info(k, width, height)
 
     def on_joints(self, data: bytes) -> None:
-        try:
-            msg = raw_cdr.read_joint_state(data)
-        except raw_cdr.CdrDecodeError as exc:
-            self.out.refused.append(str(exc))
-            return
-        angles = joint_positions(msg)
-        if angles is None:
-            self.out.refused.append('joint_states lacks camera_arm or rear_steer')
-            return
-        pair = self._pairs.add_b(msg.t_ns, angles)
-        if pair is not None:
-            self._control(*pair)
+        self._keep(self.session.on_joints(data))
 
     def on_image(self, data: bytes) -> None:
-        try:
-            msg = raw_cdr.read_image(data)
-        except raw_cdr.CdrDecodeError as exc:
-            self.out.refused.append(str(exc))
-            return
-        last = self._pairs.last_paired
-        if last is not None and msg.t_ns <= last:
-            self.out.refused.append(f'frame stamp {msg.t_ns} ns is not newer than {last} ns')
-            return
-        pair = self._pairs.add_a(msg.t_ns, msg)
-        if pair is not None:
-            self._control(*pair)
+        self._keep(self.session.on_image(data))
 
-    def _control(self, t_ns: int, msg: raw_cdr.ImageData, angles: tuple[float, float]) -> None:
-        try:
-            out = self.core.on_frame(t_ns, image_array(msg), angles[0], angles[1])
-        except ControllerError as exc:
-            self.out.refused.append(str(exc))
+    def _keep(self, answer: Answer | None) -> None:
+        if answer is None:
             return
-        c = out.command
-        self.out.commands.append((t_ns, self._cmd.pack(t_ns, (c.arm_target, c.steer_target,
-                                                              c.drive, c.front_target))))
-        if out.log is not None:
-            self.out.logs.append((t_ns, self._log.pack(t_ns, out.log.values())))
-        if out.state is not None:
-            self.out.states.append((t_ns, str(getattr(out.state, 'value', out.state))))
+        self.out.commands.append((answer.t_ns, answer.command))
+        if answer.log is not None:
+            self.out.logs.append((answer.t_ns, answer.log))
+        if answer.state is not None:
+            self.out.states.append((answer.t_ns, answer.state))
 
 
 def replay_bag(bag: Bag, params: ControllerParams) -> ReplayOutput:
