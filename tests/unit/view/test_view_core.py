@@ -90,3 +90,21 @@ def test_the_view_serves_by_default_every_topic_the_shipped_layout_shows():
     # and nothing else of the 1 kHz streams: each costs the graph a delivery per message
     fast = {t for t in LAYOUT_TOPICS if TOPICS[t].grid == 'period' and TOPICS[t].period_ns == 1_000_000}
     assert fast <= shown, fast - shown
+
+
+def test_every_series_of_the_shipped_layout_is_enabled_explicitly():
+    # The current app defaults a series without `enabled` to shown; Foxglove Studio 1.x
+    # (which renders docs/img/foxglove_layout.png) draws only series that say enabled: true.
+    doc = json.loads((Path(__file__).resolve().parents[3] / 'foxglove' / 'ssm.json').read_text())
+    panels = []
+
+    def walk(node):
+        if node.get('type') == 'panel':
+            panels.append(node)
+        for item in node.get('items', []):
+            walk(item['content'])
+    walk(doc['content'])
+    series = [(p['title'], s) for p in panels if p['panelType'] in ('Plot', 'StateTransitions')
+              for s in p['config']['paths']]
+    assert len(series) >= 14, len(series)
+    assert [t for t, s in series if s.get('enabled') is not True] == []

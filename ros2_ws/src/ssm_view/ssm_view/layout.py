@@ -38,7 +38,10 @@ def named_indices(bag: Bag, topic: str) -> dict[str, int]:
 
 
 def _series(value: str, label: str, **kw: Any) -> fl.PlotSeries:
-    return fl.PlotSeries(value=value, label=label, timestamp_method='receiveTime', **kw)
+    # enabled=True is the current app's default, but Foxglove Studio 1.x draws only series
+    # that say so (its Plot panel skips `!path.enabled`): explicit, it is right for both.
+    return fl.PlotSeries(value=value, label=label, timestamp_method='receiveTime',
+                         enabled=True, **kw)
 
 
 def build(bag: Bag) -> fl.Layout:
@@ -79,9 +82,10 @@ def build(bag: Bag) -> fl.Layout:
     states = fl.StateTransitionsPanel(title='friction case, controller state',
                                       config=fl.StateTransitionsConfig(is_synced=True, paths=[
         fl.StateTransitionsSeries(value=named(TYRE, tyre, 'friction_case'),
-                                  label='friction_case', timestamp_method='receiveTime'),
+                                  label='friction_case', timestamp_method='receiveTime',
+                                  enabled=True),
         fl.StateTransitionsSeries(value=f'{STATE}.data', label='controller state',
-                                  timestamp_method='receiveTime')]))
+                                  timestamp_method='receiveTime', enabled=True)]))
 
     def col(*panels: fl.BasePanel) -> fl.SplitContainer:
         return fl.SplitContainer(direction='column',
