@@ -61,8 +61,13 @@ def _play_into(ex, got, argv, expected_total, timeout=180.0):
             ex.spin_once(timeout_sec=0.05)
             if proc.poll() is not None and sum(map(len, got.values())) >= expected_total:
                 break
-        for _ in range(20):  # anything still in flight
-            ex.spin_once(timeout_sec=0.01)
+        # what the player sent before it exited: it waited for every subscriber's acknowledgement
+        # (--wait-for-all-acked), so all of it is in our reader's queue; take it to the end
+        idle = 0
+        while idle < 5 and time.monotonic() < deadline:
+            before = sum(map(len, got.values()))
+            ex.spin_once(timeout_sec=0.05)
+            idle = idle + 1 if sum(map(len, got.values())) == before else 0
         out, err = proc.communicate(timeout=30)
     finally:
         if proc.poll() is None:
@@ -93,15 +98,19 @@ def test_lockstep_playback_delivers_every_recorded_message_with_its_bytes(run_di
 
 
 def test_paced_playback_with_offset_topics_and_remap(run_dir, ros_context):
+    """Paced (x4) from 1.5 s, one topic remapped: every message from the offset on arrives,
+    the last ones too (seen lost under load before the player waited for the acknowledgements
+    at the end: the writer went away with them)."""
+    bag = open_bag(run_dir / 'bag')
+    want = [d for t, d in bag.read_raw('/ssm/vehicle/joint_states') if t >= 1_500_000_000]
     ex, got = _subscribe_all(ros_context, {'/replayed/joints': 'sensor_msgs/msg/JointState',
                                            '/clock': 'rosgraph_msgs/msg/Clock'})
     code, out, err = _play_into(ex, got, [
         str(run_dir), '--rate', '4', '--start-offset', '1.5', '--quiet',
         '--topics', '/ssm/vehicle/joint_states', '--remap',
-        '/ssm/vehicle/joint_states:=/replayed/joints', '--wait-for-subscribers', '1'], 500)
+        '/ssm/vehicle/joint_states:=/replayed/joints', '--wait-for-subscribers', '1'], len(want))
     assert code == 0, err
-    bag = open_bag(run_dir / 'bag')
-    want = [d for t, d in bag.read_raw('/ssm/vehicle/joint_states') if t >= 1_500_000_000]
+    assert 'warning' not in err, err
     assert got['/replayed/joints'] == want
     assert got['/clock'] == []  # not asked for: /clock was not played
 
@@ -124,6 +133,7 @@ def test_a_damaged_bag_is_refused_with_the_repair_hint(run_dir, tmp_path):
     (['--start-offset', '99'], ['--start-offset', 'lasts only']),
     (['--lockstep', '--lockstep-window', '0'], ['--lockstep-window', '(0, 900] ms']),
     (['--lockstep', '--lockstep-window', '901'], ['--lockstep-window', '(0, 900] ms']),
+    (['--wait-for-all-acked', '-1'], ['--wait-for-all-acked', '>= 0 ms']),
 ])
 def test_bad_options_are_one_line_and_exit_2(run_dir, argv, words):
     res = subprocess.run(PLAY + [str(run_dir)] + argv, capture_output=True, text=True,

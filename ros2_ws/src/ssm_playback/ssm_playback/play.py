@@ -6,7 +6,9 @@
     scripts/bag play runs/latest --topics /ssm/camera/image_raw --remap /ssm/camera/image_raw:=/img
 
 Every message is published as its recorded CDR bytes with the topic's QoS (``player``).
-Space pauses and resumes when stdin is a terminal. Exit codes: 0 played to the end, 1 the
+Space pauses and resumes when stdin is a terminal. At the end it waits (``--wait-for-all-acked``)
+until every reliable subscriber acknowledged the last messages, so a slow subscriber gets
+them although the player exits. Exit codes: 0 played to the end, 1 the
 subscribers asked for with ``--wait-for-subscribers`` did not come, 2 bad input (a damaged
 bag: the line names ``scripts/bag repair``; an unknown topic; a bad option), 130 / 143
 stopped by SIGINT / SIGTERM (what was published stays published).
@@ -30,6 +32,8 @@ from ssm_playback.stream import PlaybackError, ReadAhead, messages, parse_remaps
 
 EXIT_OK, EXIT_NO_SUBSCRIBERS, EXIT_BAD_INPUT = 0, 1, 2
 WAIT_FOR_SUBSCRIBERS_S = 60.0
+#: default of --wait-for-all-acked [ms]: longer than Fast DDS's 3 s heartbeat period
+WAIT_FOR_ALL_ACKED_MS = 5000.0
 PROGRESS_LOG_PERIOD_S = 5.0  # a plain progress line this often when stderr is not a terminal
 
 
@@ -65,6 +69,12 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     ap.add_argument('--wait-for-subscribers', type=int, default=0, metavar='N',
                     help=f'before playing, wait up to {WAIT_FOR_SUBSCRIBERS_S:.0f} s until every '
                          'topic has N subscribers')
+    ap.add_argument('--wait-for-all-acked', type=float, default=WAIT_FOR_ALL_ACKED_MS,
+                    metavar='MS',
+                    help='after the last message, wait up to MS ms until every reliable '
+                         'subscriber acknowledged everything, so a slow one still gets the tail '
+                         f'(as ros2 bag play\'s option of that name; 0: wait forever; default '
+                         f'{WAIT_FOR_ALL_ACKED_MS:g}, where rosbag2 does not wait)')
     ap.add_argument('--quiet', action='store_true', help='no progress line')
     return ap.parse_args(argv)
 
@@ -182,6 +192,9 @@ def main(argv: list[str] | None = None) -> int:
             raise PlaybackError(f'--lockstep-window {args.lockstep_window}: must be in (0, '
                                 f'{LOCKSTEP_WINDOW_MAX_NS / 1e6:g}] ms (the player keeps '
                                 'the last 1000 messages of each topic)')
+        if args.wait_for_all_acked < 0:
+            raise PlaybackError(f'--wait-for-all-acked {args.wait_for_all_acked}: must be >= 0 '
+                                'ms (0: wait until every subscriber acknowledged)')
         if args.read_ahead < 1:
             raise PlaybackError(f'--read-ahead {args.read_ahead}: must be at least 1 message')
         bag = open_bag(bag_dir_of(args.bag))
@@ -228,6 +241,14 @@ def main(argv: list[str] | None = None) -> int:
         if args.start_paused:
             pacer.pause()
         count, t_ns, wall = play(bag, player, topics, args, pacer, stop, progress)
+        if not stop.is_set():
+            timeout = args.wait_for_all_acked * 1e-3 or None
+            unacked = player.wait_for_all_acked(timeout, stop)
+            if unacked and not stop.is_set():
+                progress.close()
+                print(f'warning: after {args.wait_for_all_acked:g} ms a subscriber has not yet '
+                      f'acknowledged the last messages of {", ".join(unacked)} (they may be '
+                      f'lost to it); give a longer --wait-for-all-acked', file=sys.stderr)
     except BagError as exc:  # a chunk that cannot be decoded, met while playing
         progress.close()
         print(f'error: {exc}', file=sys.stderr)

@@ -106,6 +106,24 @@ class Player:
         self._unacked.clear()
         return True
 
+    def wait_for_all_acked(self, timeout_s: float | None, stop: threading.Event) -> list[str]:
+        """After the last message: wait until every matched reliable subscriber acknowledged
+        everything (``timeout_s`` None: however long it takes), so that a subscriber still
+        receiving when the player would exit gets the tail (a writer that is destroyed
+        takes its unacknowledged messages with it). Returns the topics still unacknowledged
+        at the timeout or at ``stop`` (empty: all acknowledged). Without the lockstep
+        profile the writers' heartbeat, which the acknowledgements answer, comes every 3 s
+        (Fast DDS's default), so this may take that long."""
+        deadline = None if timeout_s is None else time.monotonic() + timeout_s
+        for index in sorted(self._unacked):
+            pub = self.publishers[index]
+            while not pub.wait_for_all_acked(Duration(seconds=ACK_POLL_S)):
+                if stop.is_set() or (deadline is not None and time.monotonic() >= deadline):
+                    return [self.topics[i].name for i in sorted(self._unacked)
+                            if not self.publishers[i].wait_for_all_acked(Duration(seconds=0))]
+        self._unacked.clear()
+        return []
+
     def subscriber_counts(self) -> list[int]:
         """Matched subscriptions per topic."""
         return [p.get_subscription_count() for p in self.publishers]
