@@ -65,6 +65,9 @@ class _Subscriptions:
         with self.lock:
             self.new.add(channel.topic)
 
+    def on_unsubscribe(self, client, channel) -> None:
+        """Nothing to do (a latched topic is resent only on a new subscription)."""
+
     def take(self) -> set[str]:
         with self.lock:
             out, self.new = self.new, set()
@@ -89,21 +92,16 @@ class ViewNode(Node):
         import foxglove
         self.params: ViewParams = declare_params(self, ViewParams)
         p = self.params
-        try:
-            self._listener = _Subscriptions()
-            self.server = foxglove.start_server(name='ssm-sim', host=p.host, port=p.port,
-                                                server_listener=self._listener)
-        except Exception as exc:  # noqa: BLE001 - foxglove raises its own error types
-            raise spin.NodeFailure(f'cannot serve Foxglove on {p.host}:{p.port}: {exc}; choose '
-                                   f'another port (scripts/view --port N)') from exc
-        self.port = self.server.port
         ts = typestore()
         self._now_ns = 0  # newest stamp seen: the log time of messages without a stamp
         self.channels = {}
         self.decimators = {}
         self._latched: dict[str, tuple[bytes, int]] = {}  # newest message of each latched topic
-        # decimated streams: sampled by a timer from a node no executor spins (module doc)
-        self._sampler = Node('view_sampler', context=context)
+        # decimated streams: sampled by a timer from a node no executor spins (module doc);
+        # its own name whatever the command line remaps (``__node:=view`` would rename it too),
+        # and no parameter services of its own
+        self._sampler = Node('view_sampler', context=context, use_global_arguments=False,
+                             start_parameter_services=False)
         self._sampled: list[tuple[str, object, bool]] = []  # (topic, subscription, stamped)
         intervals = []
         for name in p.topics:
@@ -125,6 +123,18 @@ class ViewNode(Node):
                 self.create_subscription(message_class(spec.msgtype), name,
                                          self._forwarder(name, stamped, spec.latched),
                                          view_qos(spec), raw=True)
+        # the server last: a client that connects sees every channel at once (a client that
+        # subscribed to a channel advertised while the channels were still being created was
+        # refused "unknown channel" under load, and never got its messages)
+        try:
+            self._listener = _Subscriptions()
+            self.server = foxglove.start_server(name='ssm-sim', host=p.host, port=p.port,
+                                                server_listener=self._listener)
+        except Exception as exc:  # noqa: BLE001 - foxglove raises its own error types
+            self._sampler.destroy_node()
+            raise spin.NodeFailure(f'cannot serve Foxglove on {p.host}:{p.port}: {exc}; choose '
+                                   f'another port (scripts/view --port N)') from exc
+        self.port = self.server.port
         self.create_timer(RESEND_PERIOD_S, self._resend_latched)
         if intervals:
             self.create_timer(min(intervals), self._sample,
