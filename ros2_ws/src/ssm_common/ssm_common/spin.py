@@ -167,12 +167,16 @@ def run_nodes(make_nodes: Callable[[object, StopFlag], list[Node]], *, name: str
         print(f'[{name}] error: unexpected exception (traceback above)', file=sys.stderr, flush=True)
         code = EXIT_FAILURE
     finally:
-        for s, h in old.items():
-            signal.signal(s, h)
+        # our handlers stay until the nodes and the context are gone: a supervisor's SIGTERM
+        # that lands during this clean-up (its stop budget escalates while a loaded machine
+        # is still destroying the nodes) only sets the flag, where the default action killed
+        # the process with -15 (seen in a stress round); STOP_GRACE_S still bounds the exit
         for node in nodes:
             try:
                 node.destroy_node()
             except Exception:  # noqa: BLE001 - shutting down anyway
                 pass
         rclpy.try_shutdown(context=context)
+        for s, h in old.items():
+            signal.signal(s, h)
     return code
