@@ -1,5 +1,8 @@
 """``./scripts/run --foxglove PORT``: a WebSocket client sees every channel and decodes them.
 
+Both ways the launcher hosts the view: in the recorder's process, forwarding what the
+recorder takes (a recording run), and as a process of its own (``--no-record``).
+
 The client speaks the Foxglove WebSocket protocol with the ``websockets`` package: it reads
 the advertised channels, subscribes to all of them, and decodes the CDR payload of at least
 one message per channel with the advertised schema name (rosbags' Jazzy typestore).
@@ -45,10 +48,11 @@ def _connect(port: int, timeout: float):
 VIEW_TOPICS = ViewParams().topics  # what --foxglove serves: the layout's topics
 
 
-def test_live_view_advertises_and_forwards_every_topic(tmp_path):
+@pytest.mark.parametrize('record', [True, False], ids=['in-recorder', 'own-process'])
+def test_live_view_advertises_and_forwards_every_topic(tmp_path, record):
     port = _free_port()
-    proc = start_launcher(['--foxglove', str(port), '--duration', '6', '--no-record',
-                           '--out', str(tmp_path / 'run')])
+    proc = start_launcher(['--foxglove', str(port), '--duration', '6', '--no-analysis',
+                           '--out', str(tmp_path / 'run')] + ([] if record else ['--no-record']))
     try:
         ws = _connect(port, timeout=120)
         channels: dict[int, dict] = {}
@@ -82,4 +86,12 @@ def test_live_view_advertises_and_forwards_every_topic(tmp_path):
     finally:
         ensure_stopped(proc)
     assert code in (0, 130), err
-    assert (tmp_path / 'run' / 'logs' / 'view.log').exists()
+    logs = tmp_path / 'run' / 'logs'
+    if record:  # the view forwarded the recorder's messages, and the bag is complete
+        assert not (logs / 'view.log').exists()
+        text = (logs / 'recorder.log').read_text()
+        tapped = [t for t in VIEW_TOPICS if t != '/ssm/vehicle/status']
+        assert f'{len(VIEW_TOPICS)} channels, {len(tapped)} from the recorder' in text, text[-2000:]
+        assert (tmp_path / 'run' / 'bag' / 'metadata.yaml').exists()
+    else:
+        assert (logs / 'view.log').exists()

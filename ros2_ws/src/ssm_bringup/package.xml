@@ -16,6 +16,7 @@
   <exec_depend>ssm_mocap</exec_depend>
   <exec_depend>ssm_recorder</exec_depend>
   <exec_depend>ssm_analysis</exec_depend>
+  <exec_depend>ssm_view</exec_depend>
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>
   <exec_depend>ament_index_python</exec_depend>

@@ -121,3 +121,28 @@ def test_the_plants_start_line_names_the_runs_end():
     assert run_end(0.0, 3) == '3 laps'
     assert run_end(2.5, 0) == '2500 steps (2.5 s)'
     assert run_end(0.0, 0) == 'until stopped'
+
+
+def test_a_foxglove_port_taken_or_out_of_range_is_refused_before_anything_starts():
+    import socket
+    with socket.socket() as s:
+        s.bind(('127.0.0.1', 0))
+        s.listen()
+        port = s.getsockname()[1]
+        msg = _refusal(['--foxglove', str(port), '--duration', '1'])
+        assert msg.startswith(f'--foxglove {port}: cannot serve on 127.0.0.1:{port}'), msg
+        assert f'--foxglove {port + 1}' in msg
+    assert 'expected a TCP port 0..65535' in _refusal(['--foxglove', '70000', '--duration', '1'])
+    launcher.build_plan(launcher.parse_args(['--foxglove', '0', '--duration', '1']))  # any port
+
+
+def test_a_recording_run_hosts_the_view_in_the_recorders_process(tmp_path):
+    """--foxglove: beside the recorder when recording (no view process), else its own."""
+    view = launcher.view_params_file(9999, tmp_path)
+    assert 'port: 9999' in view.read_text()
+    argv = launcher.composed_argv(['recorder', 'view'], [view])
+    assert argv[1:5] == ['-m', 'ssm_bringup.compose', '--nodes', 'recorder,view']
+    assert argv[-2:] == ['--params-file', str(view)]
+    own = launcher.view_process(view, tmp_path)
+    assert own.name == 'view' and own.log_path == tmp_path / 'logs' / 'view.log'
+    assert own.argv[-2:] == ['--params-file', str(view)]

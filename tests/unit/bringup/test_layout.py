@@ -24,11 +24,11 @@ ALLOWED: dict[str, set[str]] = {
     'ssm_bag': {'ssm_common'},
     'ssm_recorder': {'ssm_common', 'ssm_bag'},
     'ssm_analysis': {'ssm_common', 'ssm_bag', 'ssm_vehicle_sim.core'},
+    'ssm_view': {'ssm_common', 'ssm_bag'},
     'ssm_bringup': {'ssm_common', 'ssm_vehicle_sim', 'ssm_camera', 'ssm_controller', 'ssm_mocap',
-                    'ssm_bag', 'ssm_recorder', 'ssm_analysis'},
+                    'ssm_bag', 'ssm_recorder', 'ssm_analysis', 'ssm_view'},
     'ssm_tools': {'ssm_common'},
     'ssm_playback': {'ssm_common', 'ssm_bag', 'ssm_controller'},
-    'ssm_view': {'ssm_common', 'ssm_bag'},
     'ssm_sweep': {'ssm_common', 'ssm_vehicle_sim', 'ssm_bag', 'ssm_analysis', 'ssm_bringup'},
     'ssm_bench': None,  # type: ignore[dict-item]  # benchmarks may import anything
 }

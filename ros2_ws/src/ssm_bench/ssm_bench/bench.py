@@ -73,6 +73,7 @@ TARGETS = {
     ('playback', 'lockstep_missing'): ('==', 0, 'the subscriber misses nothing'),
     ('playback', 'rate2_over_rate1'): ('<', 0.55, '--rate 2 halves the wall time'),
     ('foxglove', 'rtf_ratio'): ('>=', 0.9, 'lockstep RTF with --foxglove and a client within 10 %'),
+    ('foxglove', 'rtf_ratio_no_record'): ('>=', 0.9, 'the same with --no-record (the view a process of its own)'),
     ('sweep', 'one_worker_rtf'): ('>=', 4.0, 'one sweep worker >= 4x real time'),
     ('sweep', 'scaling'): ('>=', 0.85, 'W workers >= 0.85 x W x one worker'),
     ('sweep', 'overhead_pct'): ('<', 5.0, 'Dask overhead < 5 % of a point'),
@@ -80,7 +81,8 @@ TARGETS = {
 #: figures where a larger value is better (for the --compare wording)
 HIGHER_IS_BETTER = ('rtf', 'rtf_cpu', 'camera_rate_hz', 'recorder_msgs_per_s', 'recorder_mb_per_s',
                     'steps_per_s', 'rtf_bound', 'rtf_ratio', 'speedup_wall', 'speedup_cpu',
-                    'speedup_data_cpu', 'lockstep_rtf', 'rtf_with', 'rtf_without')
+                    'speedup_data_cpu', 'lockstep_rtf', 'rtf_with', 'rtf_without',
+                    'rtf_ratio_no_record', 'rtf_with_no_record', 'rtf_without_no_record')
 MOVE = 0.10
 SECTIONS = ('lockstep', 'compose', 'realtime', 'components', 'headless', 'floor', 'record',
             'analysis', 'e2e', 'playback', 'foxglove', 'sweep')

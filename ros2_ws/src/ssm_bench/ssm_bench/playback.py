@@ -5,8 +5,11 @@
   reports it), messages the subscriber missed, and whether its bytes are the recorded ones;
   then played paced at ``--rate 1`` and ``--rate 2`` (no subscriber): the wall times and
   their ratio (0.5 is "halves the wall time").
-* ``foxglove``: the lockstep graph (no recording) with and without ``--foxglove PORT`` and
-  one WebSocket client subscribed to every channel: both real-time factors and their ratio.
+* ``foxglove``: the lockstep graph with and without ``--foxglove PORT`` and one WebSocket
+  client subscribed to every channel, run after run in turn: both real-time factors and their
+  ratio, recording (the main job as users run it: the view rides on the recorder's
+  subscriptions, ``rtf_ratio``) and with ``--no-record`` (the view a process of its own,
+  subscribed to what it serves: ``rtf_ratio_no_record``).
 """
 from __future__ import annotations
 
@@ -120,21 +123,37 @@ def _client(port: int, stop: threading.Event, counts: list[int]) -> None:
                 counts[0] += 1
 
 
-def foxglove_figures(out: Path, duration: float, seed: int | None) -> dict[str, float]:
-    """The ``foxglove`` section's figures: lockstep RTF without and with the live view."""
-    plain = graph_run.run_graph(out / 'plain', duration, seed=seed, extra=['--no-record'])
+def _viewed_pair(out: Path, duration: float, seed: int | None,
+                 extra: list[str]) -> tuple[float, float, int]:
+    """RTF of the graph without, then with ``--foxglove`` and a client; the client's messages."""
+    plain = graph_run.run_graph(out / 'plain', duration, seed=seed, extra=extra)
     port = _free_port()
     stop, counts = threading.Event(), [0]
     client = threading.Thread(target=_client, args=(port, stop, counts), daemon=True)
     client.start()
     try:
         viewed = graph_run.run_graph(out / 'viewed', duration, seed=seed,
-                                     extra=['--no-record', '--foxglove', str(port)])
+                                     extra=extra + ['--foxglove', str(port)])
     finally:
         stop.set()
         client.join(timeout=5)
     if plain['exit_code'] or viewed['exit_code']:
         raise RuntimeError(f'foxglove bench runs failed: {plain.get("error")} {viewed.get("error")}')
-    return {'rtf_without': plain.get('rtf', 0.0), 'rtf_with': viewed.get('rtf', 0.0),
-            'rtf_ratio': round(viewed.get('rtf', 0.0) / plain['rtf'], 3) if plain.get('rtf') else 0.0,
-            'client_messages': counts[0]}
+    return plain.get('rtf', 0.0), viewed.get('rtf', 0.0), counts[0]
+
+
+def _ratio(with_: float, without: float) -> float:
+    return round(with_ / without, 3) if without else 0.0
+
+
+def foxglove_figures(out: Path, duration: float, seed: int | None) -> dict[str, float]:
+    """The ``foxglove`` section's figures: lockstep RTF without and with the live view,
+    recording and not."""
+    without, with_, messages = _viewed_pair(out / 'record', duration, seed, [])
+    nr_without, nr_with, nr_messages = _viewed_pair(out / 'no-record', duration, seed,
+                                                    ['--no-record'])
+    return {'rtf_without': without, 'rtf_with': with_, 'rtf_ratio': _ratio(with_, without),
+            'client_messages': messages,
+            'rtf_without_no_record': nr_without, 'rtf_with_no_record': nr_with,
+            'rtf_ratio_no_record': _ratio(nr_with, nr_without),
+            'client_messages_no_record': nr_messages}

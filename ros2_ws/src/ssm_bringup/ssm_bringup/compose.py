@@ -8,7 +8,14 @@ isolation (no process hop per message; Fast DDS delivers inside the one particip
 The nodes are the same classes with the same names, topics and parameters (each takes
 its own section of the parameter files); a failure of one ends them all. Exit codes as
 ``ssm_common.spin``: 0 the run is complete, 1 a node failed, 2 bad parameters,
-128 + n stopped by signal n.
+128 + n stopped by signal n (with the plant; without it a stop by signal is 0, as for the
+recorder alone).
+
+``view`` beside ``recorder`` (``./scripts/run --foxglove`` when it records, with or
+without ``--compose``) is the live view fed by the recorder's own subscriptions
+(``ssm_view.node``, ``tap``): one DDS reader per topic instead of two. The executor is
+``--executor``, else the recorder's ``executor`` parameter when the plant is not in the
+process (the recorder's process, with the view), else ``events``.
 """
 from __future__ import annotations
 
@@ -27,14 +34,28 @@ def _factories():
     from ssm_recorder.node import RecorderNode
     from ssm_vehicle_sim.node import VehicleSimNode
 
-    def recorder(context, stop):
+    def recorder(context, stop, built):
         try:
             return RecorderNode(context=context)
         except BagError as exc:
             raise spin.NodeFailure(f'cannot record: {exc}') from exc
-    return {'vehicle_sim': VehicleSimNode, 'camera': CameraNode, 'controller': ControllerNode,
-            'mocap': lambda context, stop: MocapNode(context=context, stop=stop),
-            'recorder': recorder}
+
+    def view(context, stop, built):
+        from ssm_view.node import ViewNode
+        return ViewNode(context, stop, tap=next((n for n in built if isinstance(n, RecorderNode)),
+                                                None))
+
+    def plain(cls):
+        return lambda context, stop, built: cls(context=context, stop=stop)
+    return {'vehicle_sim': lambda context, stop, built: VehicleSimNode(context, stop),
+            'camera': lambda context, stop, built: CameraNode(context, stop),
+            'controller': lambda context, stop, built: ControllerNode(context, stop),
+            'mocap': plain(MocapNode), 'recorder': recorder, 'view': view}
+
+
+#: the order nodes are built in: the recorder before the view that taps it, the plant last
+#: (it starts sim time once it sees the others, and is closed first)
+BUILD_ORDER = ('recorder', 'view', 'camera', 'controller', 'mocap', 'vehicle_sim')
 
 
 def _finish_pending(ex, nodes, idle_s: float = 0.3, limit_s: float = 2.0) -> None:
@@ -60,7 +81,14 @@ def _finish_pending(ex, nodes, idle_s: float = 0.3, limit_s: float = 2.0) -> Non
             seen, idle = now, time.monotonic()
 
 
-def run(names: list[str], ros_args: list[str], executor: str = 'events') -> int:
+def _executor_of(nodes) -> str:
+    """The recorder's ``executor`` parameter in a process without the plant, else events."""
+    if any(n.get_name() == 'vehicle_sim' for n in nodes):
+        return 'events'
+    return next((n.params.executor for n in nodes if n.get_name() == 'recorder'), 'events')
+
+
+def run(names: list[str], ros_args: list[str], executor: str | None = None) -> int:
     factories = _factories()
     unknown = [n for n in names if n not in factories]
     if unknown:
@@ -68,11 +96,22 @@ def run(names: list[str], ros_args: list[str], executor: str = 'events') -> int:
         return spin.EXIT_BAD_PARAMETERS
 
     def make_nodes(context, stop):
-        # the plant last: it starts sim time once it sees the others (and is closed first)
-        return [factories[name](context, stop) for name in sorted(names, key=lambda n: n == 'vehicle_sim')]
+        built = []
+        try:
+            for name in sorted(names, key=BUILD_ORDER.index):
+                built.append(factories[name](context, stop, built))
+        except BaseException:
+            for node in reversed(built):  # the recorder closes its bag: nothing is left open
+                closer = getattr(node, 'close', None)
+                if callable(closer):
+                    closer()
+                node.destroy_node()
+            raise
+        return built
 
     return spin.run_nodes(make_nodes, name='compose', args=['compose'] + ros_args,
-                          executor=executor, signal_exit=True, on_signal_stop=_finish_pending)
+                          executor=executor or _executor_of, signal_exit='vehicle_sim' in names,
+                          on_signal_stop=_finish_pending)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -81,7 +120,8 @@ def main(argv: list[str] | None = None) -> int:
     own = argv[:len(argv) - len(ros_args)]
     ap = argparse.ArgumentParser(prog='python -m ssm_bringup.compose', description=__doc__.splitlines()[0])
     ap.add_argument('--nodes', required=True, help='comma-separated node names')
-    ap.add_argument('--executor', default='events', choices=spin.EXECUTORS)
+    ap.add_argument('--executor', choices=spin.EXECUTORS + (spin.BATCH,),
+                    help='default: the recorder\'s executor parameter without the plant, else events')
     args = ap.parse_args(own)
     return run([n for n in args.nodes.split(',') if n], ros_args, args.executor)
 

@@ -15,6 +15,7 @@ import json
 import os
 import shutil
 import signal
+import socket
 import subprocess
 import sys
 import time
@@ -74,7 +75,10 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
                          'domain N or refuses when it is busy; env takes the caller\'s without a check')
     ap.add_argument('--foxglove', nargs='?', type=int, const=8765, metavar='PORT',
                     help='also serve the topics to Foxglove on ws://127.0.0.1:PORT (default '
-                         '8765; the view node of ssm_view, not a follower: it never slows the run)')
+                         '8765; the view node of ssm_view, not a follower: it never holds the run '
+                         'back. Recording, it runs in the recorder\'s process on the recorder\'s '
+                         'subscriptions (log: OUT/logs/recorder.log); with --no-record it is a '
+                         'process of its own (OUT/logs/view.log))')
     ap.add_argument('--compose', action='store_true',
                     help='run every node in one process (separate nodes, one executor): faster, '
                          'less isolated; logs in OUT/logs/graph.log')
@@ -86,11 +90,33 @@ REALTIME_INPUTS = (('camera', 'input_depth', 1), ('controller', 'inputs.depth', 
                    ('controller', 'inputs.sync', 'latest'))
 
 
+def foxglove_port_free(port: int | None) -> None:
+    """``--foxglove PORT``: refuse a port out of range or taken before anything starts (a
+    view that cannot serve would end the run once the graph is up)."""
+    if port is None:
+        return
+    if not 0 <= port <= 65535:
+        raise LaunchError(f'--foxglove {port}: expected a TCP port 0..65535 (0: any free one)')
+    if port == 0:
+        return
+    from ssm_view.core.params import ViewParams
+    host = ViewParams().host
+    with socket.socket() as s:
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # as servers do: TIME_WAIT is free
+        try:
+            s.bind((host, port))
+        except OSError as exc:
+            raise LaunchError(f'--foxglove {port}: cannot serve on {host}:{port} '
+                              f'({exc.strerror}); give another port, e.g. --foxglove '
+                              f'{port + 1}') from exc
+
+
 def build_plan(args: argparse.Namespace) -> dict[str, Any]:
     """Validate everything and decide what to start. Raises LaunchError on bad input."""
     if args.seed is not None and not 0 <= args.seed <= SEED_MAX:
         raise LaunchError(f'--seed {args.seed}: expected an integer 0..{SEED_MAX} (it seeds the '
                           f'camera noise and the mocap noise and occlusion)')
+    foxglove_port_free(getattr(args, 'foxglove', None))
     try:
         domains.parse_mode(args.domain)  # a bad --domain is refused before anything is made
         domains.caller_domain(dict(os.environ))
@@ -263,19 +289,26 @@ class Progress:
             print(self._line.rstrip(), file=sys.stderr, flush=True)  # the final state
 
 
-def composed_process(plan: dict[str, Any], scenario: Path, extra: Path, out: Path) -> NodeProcess:
-    """``--compose``: one process (``ssm_bringup.compose``) with every node; it ends like the plant."""
+def composed_argv(names: list[str], files: list[Path]) -> list[str]:
+    """Command line of ``ssm_bringup.compose`` with the nodes ``names`` and these files."""
+    argv = [sys.executable, '-m', 'ssm_bringup.compose', '--nodes', ','.join(names), '--ros-args']
+    for f in files:
+        argv += ['--params-file', str(f)]
+    return argv
+
+
+def composed_process(plan: dict[str, Any], scenario: Path, extra: Path, out: Path,
+                     view: Path | None = None) -> NodeProcess:
+    """``--compose``: one process (``ssm_bringup.compose``) with every node (and the live
+    view with ``--foxglove``: ``view`` is its parameter file); it ends like the plant."""
     nodes = plan['nodes']
     files: list[Path] = []
     for spec in nodes:
         files += graph_desc.param_files(spec)
-    files += [scenario, extra]
-    argv = [sys.executable, '-m', 'ssm_bringup.compose', '--nodes', ','.join(n.name for n in nodes),
-            '--ros-args']
-    for f in files:
-        argv += ['--params-file', str(f)]
+    files += [scenario, extra] + ([view] if view else [])
+    names = [n.name for n in nodes] + (['view'] if view else [])
     plant = next(n for n in nodes if n.name == graph_desc.PLANT)
-    return NodeProcess(plant, argv, out / 'logs' / 'graph.log')
+    return NodeProcess(plant, composed_argv(names, files), out / 'logs' / 'graph.log')
 
 
 def take_domain(args: argparse.Namespace, out: Path) -> domains.DomainLease:
@@ -294,13 +327,22 @@ def take_domain(args: argparse.Namespace, out: Path) -> domains.DomainLease:
     return lease
 
 
-def view_process(port: int, out: Path) -> NodeProcess:
-    """``--foxglove PORT``: the Foxglove live view (``ssm_view``), beside the graph but not of
-    it (the plant neither waits for it nor follows it); its log is OUT/logs/view.log."""
-    spec = graph_desc.NodeSpec(name='view', package='ssm_view', executable='view', params=(),
-                               params_class='ssm_view.core.params:ViewParams')
-    return NodeProcess(spec, node_argv(spec, []) + ['-p', f'port:={port}'],
-                       out / 'logs' / 'view.log')
+VIEW_SPEC = graph_desc.NodeSpec(name='view', package='ssm_view', executable='view', params=(),
+                                params_class='ssm_view.core.params:ViewParams')
+
+
+def view_params_file(port: int, out: Path) -> Path:
+    """``--foxglove PORT``: the view's parameters (OUT/view_overrides.yaml)."""
+    return graph_desc.write_params_file(out / 'view_overrides.yaml', {'view': {'port': port}})
+
+
+def view_process(view: Path, out: Path) -> NodeProcess:
+    """``--foxglove PORT --no-record``: the Foxglove live view (``ssm_view``) as a process of
+    its own, beside the graph but not of it (the plant neither waits for it nor follows it),
+    subscribed to the topics it serves; its log is OUT/logs/view.log. When the run records,
+    the view is hosted by the recorder's process instead and forwards what the recorder
+    takes (``ssm_bringup.compose``: one DDS reader per topic, not two)."""
+    return NodeProcess(VIEW_SPEC, node_argv(VIEW_SPEC, [view]), out / 'logs' / 'view.log')
 
 
 def run(args: argparse.Namespace) -> int:
@@ -317,13 +359,22 @@ def _run(args: argparse.Namespace, plan: dict[str, Any], out: Path, domain: int)
     extra = write_overrides(out, plan)
     scenario = write_scenario_params(out, plan)
     procs = []
+    port = getattr(args, 'foxglove', None)
+    view = view_params_file(port, out) if port is not None else None
+    hosted = False  # whether a node process hosts the view
     if getattr(args, 'compose', False):
-        procs.append(composed_process(plan, scenario, extra, out))
+        procs.append(composed_process(plan, scenario, extra, out, view))
+        hosted = True
     for spec in [] if procs else plan['nodes']:
         files = graph_desc.param_files(spec) + [scenario, extra]
-        procs.append(NodeProcess(spec, node_argv(spec, files), out / 'logs' / f'{spec.name}.log'))
-    if getattr(args, 'foxglove', None) is not None:
-        procs.append(view_process(args.foxglove, out))
+        log = out / 'logs' / f'{spec.name}.log'
+        if spec.name == 'recorder' and view is not None:  # the view rides on its readers
+            procs.append(NodeProcess(spec, composed_argv(['recorder', 'view'], files + [view]), log))
+            hosted = True
+        else:
+            procs.append(NodeProcess(spec, node_argv(spec, files), log))
+    if view is not None and not hosted:
+        procs.append(view_process(view, out))
     g = Graph(procs)
     stop_signal: list[int] = []
 

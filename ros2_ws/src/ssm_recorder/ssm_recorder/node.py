@@ -6,7 +6,10 @@ progress (rosgraph_msgs/Clock, reliable) on ``progress_topic``: every
 ``progress_period_steps`` steps, and on a 0.1 s wall timer when it advanced in between. QoS: 1 kHz streams reliable
 volatile keep-last ``STREAM_DEPTH``; latched topics reliable transient local depth 1.
 Runs under ``ssm_common.spin.run``: SIGINT / SIGTERM stop the spin loop, then ``close()``
-writes the MCAP summary, metadata.yaml and recording_report.json. The process's executor is
+writes the MCAP summary, metadata.yaml and recording_report.json. ``add_tap(topic, fn)``
+hands each recorded message of a topic, with its log time, to ``fn`` as well (the live view
+hosted in this process, ``ssm_bringup.compose --nodes recorder,view``: one DDS reader per
+topic instead of two). The process's executor is
 ``executor`` (default ``batch``: ``ssm_common.batch_executor``, which takes every queue with
 data empty in passes at least 5 ms apart, for a fraction of the CPU rclpy's executors spend per
 message); the node itself works under any executor (``--compose`` runs it on the graph's).
@@ -22,6 +25,7 @@ from __future__ import annotations
 
 import sys
 import time
+from typing import Callable
 
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
@@ -60,6 +64,7 @@ class RecorderNode(Node):
                                                    qos.stream())
         self._progress_msg = raw_cdr.ClockWriter()
         self._draining = False
+        self._taps: dict[str, list[Callable[[bytes, int], None]]] = {}
         self._unmatched: dict[str, object] = {}  # stream topic -> subscription with no publisher yet
         self._t_start = time.monotonic()
         self._next_unmatched_log = self._t_start + UNMATCHED_LOG_PERIOD_S
@@ -74,6 +79,25 @@ class RecorderNode(Node):
         self.create_timer(FLUSH_TIMER_S, self._tick)
         self.get_logger().info(f'recording {len(self.core.specs)} topics into '
                                f'{self.core.bag_dir}')
+
+    def recorded_topics(self) -> tuple[str, ...]:
+        """The topics this recorder subscribes to (its ``topics`` parameter)."""
+        return tuple(self.core.specs)
+
+    def add_tap(self, topic: str, fn: Callable[[bytes, int], None]) -> None:
+        """Call ``fn(data, log_time_ns)`` with every message of ``topic`` once it is recorded.
+
+        Raises:
+            KeyError: the recorder does not record ``topic`` (see ``recorded_topics``).
+        """
+        if topic not in self.core.specs:
+            raise KeyError(f'{topic} is not recorded; recorded: {", ".join(self.core.specs)}')
+        self._taps.setdefault(topic, []).append(fn)
+
+    def remove_taps(self) -> None:
+        """Forget every tap (a closing view)."""
+        for fns in self._taps.values():
+            fns.clear()
 
     def all_matched(self) -> bool:
         """Whether every recorded stream has a matched publisher (checked until it has)."""
@@ -119,7 +143,9 @@ class RecorderNode(Node):
             self._publish_progress(t)
 
     def _callback(self, topic: str):
-        on_message = self.core.on_message
+        core = self.core
+        on_message = core.on_message
+        taps = self._taps.setdefault(topic, [])  # the same list add_tap appends to
 
         def cb(data: bytes) -> None:
             if self.write_error is not None:
@@ -129,6 +155,9 @@ class RecorderNode(Node):
             except OSError as exc:
                 self._write_failed(exc)
                 return
+            if taps:
+                for fn in taps:
+                    fn(data, core.last_log_ns)
             if t is not None:
                 self._publish_progress(t)
         return cb

@@ -28,6 +28,14 @@ layout's topics bring every sim second), 0.08 s Python, 0.03 s the WebSocket ser
 take (foxglove-sdk's per-client backlog). A latched topic's newest message is forwarded again
 when a client subscribes to it (within ``RESEND_PERIOD_S``), so a viewer that connects
 mid-run still gets camera_info and the controller state.
+
+Hosted beside the recorder (``tap``: ``ssm_bringup.compose --nodes recorder,view``, what
+``./scripts/run --foxglove`` starts when it records), the view subscribes to nothing the
+recorder records: the recorder hands it every recorded message with its log time
+(``RecorderNode.add_tap``), so the graph's writers deliver each message once, not twice,
+and the view's share is the decimation test per message and the forwarded few hundred per
+second (``./scripts/bench --only foxglove``: docs/BENCHMARK.md). Only the topics the
+recorder does not record (the plant's status) are subscribed as above.
 """
 from __future__ import annotations
 
@@ -87,7 +95,10 @@ def view_qos(spec: TopicSpec, depth: int = STREAM_VIEW_DEPTH) -> QoSProfile:
 class ViewNode(Node):
     """Subscribes to the ``topics`` parameter's topics and forwards them to the Foxglove server it runs."""
 
-    def __init__(self, context, stop: spin.StopFlag | None = None, **kwargs) -> None:
+    def __init__(self, context, stop: spin.StopFlag | None = None, tap=None, **kwargs) -> None:
+        """``tap``: a node of this process that records topics and hands them on
+        (``recorded_topics()``, ``add_tap(topic, fn)``, ``remove_taps()``: the recorder);
+        its topics are forwarded from it instead of subscribed."""
         super().__init__('view', context=context, **kwargs)
         import foxglove
         self.params: ViewParams = declare_params(self, ViewParams)
@@ -103,6 +114,9 @@ class ViewNode(Node):
         self._sampler = Node('view_sampler', context=context, use_global_arguments=False,
                              start_parameter_services=False)
         self._sampled: list[tuple[str, object, bool]] = []  # (topic, subscription, stamped)
+        self._tap = tap
+        tapped = set(tap.recorded_topics()) if tap is not None else set()
+        self.tapped: list[str] = []  # topics forwarded from the tap
         intervals = []
         for name in p.topics:
             spec = TOPICS[name]
@@ -113,7 +127,9 @@ class ViewNode(Node):
             interval = interval_for(spec, p.image_rate, p.scalar_rate)
             self.decimators[name] = Decimator(interval)
             stamped = spec.stamp != 'last_clock'
-            if interval > 0.0:
+            if name in tapped:
+                self.tapped.append(name)
+            elif interval > 0.0:
                 sub = self._sampler.create_subscription(
                     message_class(spec.msgtype), name, _never_called,
                     view_qos(spec, SAMPLED_DEPTH), raw=True)
@@ -133,14 +149,18 @@ class ViewNode(Node):
         except Exception as exc:  # noqa: BLE001 - foxglove raises its own error types
             self._sampler.destroy_node()
             raise spin.NodeFailure(f'cannot serve Foxglove on {p.host}:{p.port}: {exc}; choose '
-                                   f'another port (scripts/view --port N)') from exc
+                                   f'another port (scripts/view --port N, scripts/run --foxglove N)') from exc
         self.port = self.server.port
+        for name in self.tapped:  # the channels exist and the server runs: forward
+            tap.add_tap(name, self._tapped(name, TOPICS[name].latched))
         self.create_timer(RESEND_PERIOD_S, self._resend_latched)
         if intervals:
             self.create_timer(min(intervals), self._sample,
                               clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f'Foxglove WebSocket server on ws://{p.host}:{self.port} '
-                               f'({len(self.channels)} channels)')
+                               f'({len(self.channels)} channels'
+                               + (f', {len(self.tapped)} from the recorder' if self.tapped else '')
+                               + ')')
 
     def _resend_latched(self) -> None:
         for topic in self._listener.take():
@@ -178,6 +198,18 @@ class ViewNode(Node):
         if self.decimators[name].take():
             self.channels[name].log(data, log_time=t)
 
+    def _tapped(self, name: str, latched: bool):
+        """The tap of ``name``: the recorder gives the log time it recorded the message at."""
+        take = self.decimators[name].take
+        log = self.channels[name].log
+
+        def forward(data: bytes, t: int) -> None:
+            if latched:
+                self._latched[name] = (data, t)
+            if take():
+                log(data, log_time=t)
+        return forward
+
     def _forwarder(self, name: str, stamped: bool, latched: bool):
         def forward(data: bytes) -> None:
             self._forward(name, data, stamped, latched)
@@ -185,6 +217,8 @@ class ViewNode(Node):
 
     def close(self) -> None:
         """Stop the server (clients see the connection close) and the sampling node."""
+        if self._tap is not None:
+            self._tap.remove_taps()
         self.server.stop()
         self._sampler.destroy_node()
 

@@ -43,6 +43,8 @@ class RecorderCore:
                                                  for n, s in self.specs.items()}
         self.gaps = {n: GapCounter(s) for n, s in self.specs.items()}
         self.last_clock_ns: int | None = None
+        #: log time [ns] of the message ``on_message`` recorded last (what a tap forwards it at)
+        self.last_log_ns = 0
         #: newest stamp [ns] of each recorded 1 kHz stream (None until it first appears)
         self._streams: dict[str, int | None] = {
             n: None for n, s in self.specs.items()
@@ -75,6 +77,7 @@ class RecorderCore:
             t = self.last_clock_ns or 0
         if topic == '/clock' and (self.last_clock_ns is None or t > self.last_clock_ns):
             self.last_clock_ns = t
+        self.last_log_ns = t
         self.writer.write(self._records[topic], t, data)
         if self.writer.chunks_flushed != self._flushed_seen:
             self._note_flush()
