@@ -35,8 +35,9 @@ FIGURES = {
             'analysis_and_launcher_s', 'e2e_excess_s'),
     'playback': ('lockstep_rtf', 'lockstep_missing', 'lockstep_bytes_identical', 'rate1_wall_s',
                  'rate2_wall_s', 'rate2_over_rate1'),
-    'foxglove': ('rtf_without', 'rtf_with', 'rtf_ratio', 'client_messages', 'rtf_without_no_record',
-                 'rtf_with_no_record', 'rtf_ratio_no_record', 'client_messages_no_record'),
+    'foxglove': tuple(f'{name}{suffix}' for suffix in ('', '_no_record') for name in (
+        'rtf_without', 'rtf_with', 'rtf_ratio', 'cpu_per_sim_s_without', 'cpu_per_sim_s_with',
+        'view_cpu_per_sim_s', 'client_messages')),
     'sweep': ('one_worker_rtf', 'throughput_1', 'throughput_w', 'scaling', 'overhead_pct'),
 }
 #: analysis figures that need the pre-issue-17 commit (absent in a clone without it)

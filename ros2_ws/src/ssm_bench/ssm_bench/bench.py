@@ -317,7 +317,7 @@ def run(args) -> dict:
                     fig = bench_playback.playback_figures(bag, args.duration)
                 else:
                     fig = bench_playback.foxglove_figures(out / f'foxglove-{i}', args.duration,
-                                                          args.seed)
+                                                          args.seed, i)
                 samples[section].append(fig)
                 raw[section].append({'exit_code': 0, **fig})
             except (RuntimeError, OSError, ValueError) as exc:

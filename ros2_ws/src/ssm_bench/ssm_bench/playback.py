@@ -6,7 +6,8 @@
   then played paced at ``--rate 1`` and ``--rate 2`` (no subscriber): the wall times and
   their ratio (0.5 is "halves the wall time").
 * ``foxglove``: the lockstep graph with and without ``--foxglove PORT`` and one WebSocket
-  client subscribed to every channel, run after run in turn: both real-time factors and their
+  client subscribed to every channel, run after run in turn (without first in even
+  repetitions, with first in odd ones): both real-time factors and their
   ratio, recording (the main job as users run it: the view rides on the recorder's
   subscriptions, ``rtf_ratio``) and with ``--no-record`` (the view a process of its own,
   subscribed to what it serves: ``rtf_ratio_no_record``).
@@ -123,37 +124,48 @@ def _client(port: int, stop: threading.Event, counts: list[int]) -> None:
                 counts[0] += 1
 
 
-def _viewed_pair(out: Path, duration: float, seed: int | None,
-                 extra: list[str]) -> tuple[float, float, int]:
-    """RTF of the graph without, then with ``--foxglove`` and a client; the client's messages."""
-    plain = graph_run.run_graph(out / 'plain', duration, seed=seed, extra=extra)
+def _viewed_run(out: Path, duration: float, seed: int | None, extra: list[str]) -> tuple[dict, int]:
+    """The graph with ``--foxglove`` and one client subscribed to every channel; the
+    client's message count."""
     port = _free_port()
     stop, counts = threading.Event(), [0]
     client = threading.Thread(target=_client, args=(port, stop, counts), daemon=True)
     client.start()
     try:
-        viewed = graph_run.run_graph(out / 'viewed', duration, seed=seed,
-                                     extra=extra + ['--foxglove', str(port)])
+        return graph_run.run_graph(out, duration, seed=seed,
+                                   extra=extra + ['--foxglove', str(port)]), counts[0]
     finally:
         stop.set()
         client.join(timeout=5)
+
+
+def _viewed_pair(out: Path, duration: float, seed: int | None, extra: list[str],
+                 viewed_first: bool) -> dict:
+    """The graph without and with ``--foxglove`` and a client, in the order given (the bench
+    alternates it, so that whatever the first run of a pair leaves behind, page cache or
+    a busy core, weighs on both sides alike): RTF, CPU s per sim s of all node processes,
+    and the client's messages."""
+    if viewed_first:
+        viewed, messages = _viewed_run(out / 'viewed', duration, seed, extra)
+    plain = graph_run.run_graph(out / 'plain', duration, seed=seed, extra=extra)
+    if not viewed_first:
+        viewed, messages = _viewed_run(out / 'viewed', duration, seed, extra)
     if plain['exit_code'] or viewed['exit_code']:
         raise RuntimeError(f'foxglove bench runs failed: {plain.get("error")} {viewed.get("error")}')
-    return plain.get('rtf', 0.0), viewed.get('rtf', 0.0), counts[0]
+    without, with_ = plain.get('rtf', 0.0), viewed.get('rtf', 0.0)
+    cpu = [round(sum(r['cpu_s'].values()) / duration, 3) for r in (plain, viewed)]
+    return {'rtf_without': without, 'rtf_with': with_,
+            'rtf_ratio': round(with_ / without, 3) if without else 0.0,
+            'cpu_per_sim_s_without': cpu[0], 'cpu_per_sim_s_with': cpu[1],
+            'view_cpu_per_sim_s': round(cpu[1] - cpu[0], 3), 'client_messages': messages}
 
 
-def _ratio(with_: float, without: float) -> float:
-    return round(with_ / without, 3) if without else 0.0
-
-
-def foxglove_figures(out: Path, duration: float, seed: int | None) -> dict[str, float]:
-    """The ``foxglove`` section's figures: lockstep RTF without and with the live view,
-    recording and not."""
-    without, with_, messages = _viewed_pair(out / 'record', duration, seed, [])
-    nr_without, nr_with, nr_messages = _viewed_pair(out / 'no-record', duration, seed,
-                                                    ['--no-record'])
-    return {'rtf_without': without, 'rtf_with': with_, 'rtf_ratio': _ratio(with_, without),
-            'client_messages': messages,
-            'rtf_without_no_record': nr_without, 'rtf_with_no_record': nr_with,
-            'rtf_ratio_no_record': _ratio(nr_with, nr_without),
-            'client_messages_no_record': nr_messages}
+def foxglove_figures(out: Path, duration: float, seed: int | None,
+                     repetition: int = 0) -> dict[str, float]:
+    """The ``foxglove`` section's figures: lockstep RTF and CPU without and with the live
+    view, recording (the plain names) and with ``--no-record`` (``*_no_record``); an odd
+    ``repetition`` runs each pair viewed first."""
+    first = repetition % 2 == 1
+    recording = _viewed_pair(out / 'record', duration, seed, [], first)
+    no_record = _viewed_pair(out / 'no-record', duration, seed, ['--no-record'], first)
+    return {**recording, **{f'{k}_no_record': v for k, v in no_record.items()}}

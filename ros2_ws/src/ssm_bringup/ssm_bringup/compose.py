@@ -27,14 +27,12 @@ from ssm_common import spin
 
 
 def _factories():
-    from ssm_camera.node import CameraNode
-    from ssm_controller.node import ControllerNode
-    from ssm_mocap.node import MocapNode
-    from ssm_bag.errors import BagError
-    from ssm_recorder.node import RecorderNode
-    from ssm_vehicle_sim.node import VehicleSimNode
+    """name -> factory(context, stop, built); each imports its node's module when called, so
+    a process of a few nodes (the recorder with the view) loads only theirs."""
 
     def recorder(context, stop, built):
+        from ssm_bag.errors import BagError
+        from ssm_recorder.node import RecorderNode
         try:
             return RecorderNode(context=context)
         except BagError as exc:
@@ -42,15 +40,26 @@ def _factories():
 
     def view(context, stop, built):
         from ssm_view.node import ViewNode
-        return ViewNode(context, stop, tap=next((n for n in built if isinstance(n, RecorderNode)),
+        return ViewNode(context, stop, tap=next((n for n in built if n.get_name() == 'recorder'),
                                                 None))
 
-    def plain(cls):
-        return lambda context, stop, built: cls(context=context, stop=stop)
-    return {'vehicle_sim': lambda context, stop, built: VehicleSimNode(context, stop),
-            'camera': lambda context, stop, built: CameraNode(context, stop),
-            'controller': lambda context, stop, built: ControllerNode(context, stop),
-            'mocap': plain(MocapNode), 'recorder': recorder, 'view': view}
+    def vehicle_sim(context, stop, built):
+        from ssm_vehicle_sim.node import VehicleSimNode
+        return VehicleSimNode(context, stop)
+
+    def camera(context, stop, built):
+        from ssm_camera.node import CameraNode
+        return CameraNode(context, stop)
+
+    def controller(context, stop, built):
+        from ssm_controller.node import ControllerNode
+        return ControllerNode(context, stop)
+
+    def mocap(context, stop, built):
+        from ssm_mocap.node import MocapNode
+        return MocapNode(context=context, stop=stop)
+    return {'vehicle_sim': vehicle_sim, 'camera': camera, 'controller': controller,
+            'mocap': mocap, 'recorder': recorder, 'view': view}
 
 
 #: the order nodes are built in: the recorder before the view that taps it, the plant last

@@ -96,15 +96,10 @@ class Player:
     def settle(self, stop: threading.Event) -> bool:
         """Wait until every matched reliable subscriber acknowledged all that was published.
 
-        Returns False if ``stop`` was set while waiting.
+        Returns False if ``stop`` was set while waiting (``wait_for_all_acked`` without a
+        timeout).
         """
-        for index in sorted(self._unacked):
-            pub = self.publishers[index]
-            while not pub.wait_for_all_acked(Duration(seconds=ACK_POLL_S)):
-                if stop.is_set():
-                    return False
-        self._unacked.clear()
-        return True
+        return not self.wait_for_all_acked(None, stop) and not stop.is_set()
 
     def wait_for_all_acked(self, timeout_s: float | None, stop: threading.Event) -> list[str]:
         """After the last message: wait until every matched reliable subscriber acknowledged

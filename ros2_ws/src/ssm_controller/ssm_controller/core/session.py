@@ -24,7 +24,7 @@ that is not mono8, a core refusal) is passed to ``on_reject`` with the reason an
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable
+from typing import Callable, TypeVar
 
 import numpy as np
 
@@ -39,6 +39,7 @@ from ssm_controller.core.record import LOG_FIELDS
 
 Angles = tuple[float, float]
 """(camera_arm, rear_steer) measured positions [rad]."""
+T = TypeVar('T')  # a decoded message
 
 
 def image_array(msg: raw_cdr.ImageData) -> np.ndarray:
@@ -116,10 +117,8 @@ class ControllerSession:
 
     def on_joints(self, data: bytes) -> Answer | None:
         """A serialized joint state; the answer to a frame it completes, if any."""
-        try:
-            msg = raw_cdr.read_joint_state(data)
-        except raw_cdr.CdrDecodeError as exc:
-            self._reject(str(exc))
+        msg = self._decode(raw_cdr.read_joint_state, data)
+        if msg is None:
             return None
         angles = joint_positions(msg)
         if angles is None:
@@ -137,10 +136,8 @@ class ControllerSession:
 
     def on_image(self, data: bytes) -> Answer | None:
         """A serialized frame; its answer, if its joint state is there."""
-        try:
-            msg = raw_cdr.read_image(data)
-        except raw_cdr.CdrDecodeError as exc:
-            self._reject(str(exc))
+        msg = self._decode(raw_cdr.read_image, data)
+        if msg is None:
             return None
         t_ns = msg.t_ns
         if self.params.inputs.sync == 'latest':
@@ -155,6 +152,14 @@ class ControllerSession:
             return None
         pair = self._pairs.add_a(t_ns, msg)
         return None if pair is None else self._control(*pair)
+
+    def _decode(self, read: Callable[[bytes], T], data: bytes) -> T | None:
+        """``read(data)``, or None after rejecting a message that does not decode."""
+        try:
+            return read(data)
+        except raw_cdr.CdrDecodeError as exc:
+            self._reject(str(exc))
+            return None
 
     def _control(self, t_ns: int, msg: raw_cdr.ImageData, angles: Angles) -> Answer | None:
         try:
