@@ -182,3 +182,21 @@ def test_an_index_entry_pointing_into_the_next_chunk_is_not_taken(synth, tmp_pat
     b = bag.open_bag(d)
     assert list(b.read_raw(ODOM)) == original
     assert bag.odometry(b).t_ns.tolist() == [t for t, _ in original]
+
+
+def test_closing_while_a_view_of_the_mapping_lives_keeps_the_view_valid(synth):
+    """A view of the mapped file that outlives the reading (a caller's array, a frame that
+    another thread such as Dask's profiler holds) does not make ``close`` raise
+    ``BufferError``; the view still reads the file's bytes."""
+    from ssm_bag.index_read import IndexedFile
+    b = bag.open_bag(synth)
+    cid = next(c for c, ch in b.summary.channels.items() if ch.topic == ODOM)
+    f = IndexedFile(b.mcap_path, b.summary)
+    chunk = next(c for c in f._chunks if cid in c.message_index_offsets)
+    entries = f._index_entries(chunk, cid)  # a view of the mapping, not a copy
+    assert entries is not None and entries.base is not None
+    expected = entries.copy()
+    records = f.records(chunk)
+    f.close()  # raised BufferError: cannot close exported pointers exist
+    assert np.array_equal(entries, expected) and len(records) == chunk.uncompressed_size
+    assert f._file.closed

@@ -101,9 +101,19 @@ class IndexedFile:
         self._expected = dict(stats.channel_message_counts) if stats else {}
 
     def close(self) -> None:
-        """Release the mapping and the file."""
+        """Release the file, and the mapping unless arrays still view it.
+
+        The index entries, and the records of an uncompressed chunk, are views of the mapping
+        (no copy). One may outlive the reading: a caller's array, or a frame held by another
+        thread, as Dask's sampling profiler holds a worker's frames (``BufferError: cannot
+        close exported pointers exist`` ended a sweep point under load). Then the mapping is
+        unmapped when the last view is freed, and the views stay valid until then.
+        """
         del self._bytes
-        self._map.close()
+        try:
+            self._map.close()
+        except BufferError:
+            pass  # unmapped with the last view (mmap's own deallocation)
         self._file.close()
 
     def __enter__(self) -> 'IndexedFile':
