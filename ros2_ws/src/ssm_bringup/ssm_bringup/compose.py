@@ -120,7 +120,8 @@ def run(names: list[str], ros_args: list[str], executor: str | None = None) -> i
 
     return spin.run_nodes(make_nodes, name='compose', args=['compose'] + ros_args,
                           executor=executor or _executor_of, signal_exit='vehicle_sim' in names,
-                          on_signal_stop=_finish_pending)
+                          # without the plant the recorder's own drain finishes what was sent
+                          on_signal_stop=_finish_pending if 'vehicle_sim' in names else None)
 
 
 def main(argv: list[str] | None = None) -> int:
