@@ -138,11 +138,12 @@ def test_a_foxglove_port_taken_or_out_of_range_is_refused_before_anything_starts
 
 def test_a_recording_run_hosts_the_view_in_the_recorders_process(tmp_path):
     """--foxglove: beside the recorder when recording (no view process), else its own."""
-    view = launcher.view_params_file(9999, tmp_path)
+    from ssm_bringup import live_view
+    view = live_view.params_file(9999, tmp_path)
     assert 'port: 9999' in view.read_text()
     argv = launcher.composed_argv(['recorder', 'view'], [view])
     assert argv[1:5] == ['-m', 'ssm_bringup.compose', '--nodes', 'recorder,view']
     assert argv[-2:] == ['--params-file', str(view)]
-    own = launcher.view_process(view, tmp_path)
+    own = live_view.own_process(view, tmp_path)
     assert own.name == 'view' and own.log_path == tmp_path / 'logs' / 'view.log'
     assert own.argv[-2:] == ['--params-file', str(view)]

@@ -15,7 +15,6 @@ import json
 import os
 import shutil
 import signal
-import socket
 import subprocess
 import sys
 import time
@@ -23,7 +22,7 @@ from datetime import datetime
 from pathlib import Path
 from typing import Any
 
-from ssm_bringup import course_checks, domains
+from ssm_bringup import course_checks, domains, live_view
 from ssm_bringup import scenario as scn
 from ssm_bringup.processes import Graph, NodeProcess, node_argv, plant_stats
 from ssm_bringup import graph as graph_desc
@@ -90,33 +89,15 @@ REALTIME_INPUTS = (('camera', 'input_depth', 1), ('controller', 'inputs.depth', 
                    ('controller', 'inputs.sync', 'latest'))
 
 
-def foxglove_port_free(port: int | None) -> None:
-    """``--foxglove PORT``: refuse a port out of range or taken before anything starts (a
-    view that cannot serve would end the run once the graph is up)."""
-    if port is None:
-        return
-    if not 0 <= port <= 65535:
-        raise LaunchError(f'--foxglove {port}: expected a TCP port 0..65535 (0: any free one)')
-    if port == 0:
-        return
-    from ssm_view.core.params import ViewParams
-    host = ViewParams().host
-    with socket.socket() as s:
-        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # as servers do: TIME_WAIT is free
-        try:
-            s.bind((host, port))
-        except OSError as exc:
-            raise LaunchError(f'--foxglove {port}: cannot serve on {host}:{port} '
-                              f'({exc.strerror}); give another port, e.g. --foxglove '
-                              f'{port + 1}') from exc
-
-
 def build_plan(args: argparse.Namespace) -> dict[str, Any]:
     """Validate everything and decide what to start. Raises LaunchError on bad input."""
     if args.seed is not None and not 0 <= args.seed <= SEED_MAX:
         raise LaunchError(f'--seed {args.seed}: expected an integer 0..{SEED_MAX} (it seeds the '
                           f'camera noise and the mocap noise and occlusion)')
-    foxglove_port_free(getattr(args, 'foxglove', None))
+    try:
+        live_view.check_port(getattr(args, 'foxglove', None))
+    except live_view.PortError as exc:
+        raise LaunchError(str(exc)) from exc
     try:
         domains.parse_mode(args.domain)  # a bad --domain is refused before anything is made
         domains.caller_domain(dict(os.environ))
@@ -327,24 +308,6 @@ def take_domain(args: argparse.Namespace, out: Path) -> domains.DomainLease:
     return lease
 
 
-VIEW_SPEC = graph_desc.NodeSpec(name='view', package='ssm_view', executable='view', params=(),
-                                params_class='ssm_view.core.params:ViewParams')
-
-
-def view_params_file(port: int, out: Path) -> Path:
-    """``--foxglove PORT``: the view's parameters (OUT/view_overrides.yaml)."""
-    return graph_desc.write_params_file(out / 'view_overrides.yaml', {'view': {'port': port}})
-
-
-def view_process(view: Path, out: Path) -> NodeProcess:
-    """``--foxglove PORT --no-record``: the Foxglove live view (``ssm_view``) as a process of
-    its own, beside the graph but not of it (the plant neither waits for it nor follows it),
-    subscribed to the topics it serves; its log is OUT/logs/view.log. When the run records,
-    the view is hosted by the recorder's process instead and forwards what the recorder
-    takes (``ssm_bringup.compose``: one DDS reader per topic, not two)."""
-    return NodeProcess(VIEW_SPEC, node_argv(VIEW_SPEC, [view]), out / 'logs' / 'view.log')
-
-
 def run(args: argparse.Namespace) -> int:
     plan = build_plan(args)
     out = prepare_out(args)
@@ -360,7 +323,7 @@ def _run(args: argparse.Namespace, plan: dict[str, Any], out: Path, domain: int)
     scenario = write_scenario_params(out, plan)
     procs = []
     port = getattr(args, 'foxglove', None)
-    view = view_params_file(port, out) if port is not None else None
+    view = live_view.params_file(port, out) if port is not None else None
     hosted = False  # whether a node process hosts the view
     if getattr(args, 'compose', False):
         procs.append(composed_process(plan, scenario, extra, out, view))
@@ -374,7 +337,7 @@ def _run(args: argparse.Namespace, plan: dict[str, Any], out: Path, domain: int)
         else:
             procs.append(NodeProcess(spec, node_argv(spec, files), log))
     if view is not None and not hosted:
-        procs.append(view_process(view, out))
+        procs.append(live_view.own_process(view, out))
     g = Graph(procs)
     stop_signal: list[int] = []
 
