@@ -90,10 +90,8 @@ def _finish_pending(ex, nodes, idle_s: float = 0.3, limit_s: float = 2.0) -> Non
             seen, idle = now, time.monotonic()
 
 
-def _executor_of(nodes) -> str:
-    """The recorder's ``executor`` parameter in a process without the plant, else events."""
-    if any(n.get_name() == 'vehicle_sim' for n in nodes):
-        return 'events'
+def _recorder_executor(nodes) -> str:
+    """The recorder's ``executor`` parameter (events without a recorder)."""
     return next((n.params.executor for n in nodes if n.get_name() == 'recorder'), 'events')
 
 
@@ -110,18 +108,18 @@ def run(names: list[str], ros_args: list[str], executor: str | None = None) -> i
             for name in sorted(names, key=BUILD_ORDER.index):
                 built.append(factories[name](context, stop, built))
         except BaseException:
-            for node in reversed(built):  # the recorder closes its bag: nothing is left open
-                closer = getattr(node, 'close', None)
-                if callable(closer):
-                    closer()
+            spin.close_nodes(built)  # the recorder closes its bag: nothing is left open
+            for node in built:
                 node.destroy_node()
             raise
         return built
 
+    with_plant = 'vehicle_sim' in names
     return spin.run_nodes(make_nodes, name='compose', args=['compose'] + ros_args,
-                          executor=executor or _executor_of, signal_exit='vehicle_sim' in names,
+                          executor=executor or ('events' if with_plant else _recorder_executor),
+                          signal_exit=with_plant,
                           # without the plant the recorder's own drain finishes what was sent
-                          on_signal_stop=_finish_pending if 'vehicle_sim' in names else None)
+                          on_signal_stop=_finish_pending if with_plant else None)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -324,19 +324,18 @@ def _run(args: argparse.Namespace, plan: dict[str, Any], out: Path, domain: int)
     procs = []
     port = getattr(args, 'foxglove', None)
     view = live_view.params_file(port, out) if port is not None else None
-    hosted = False  # whether a node process hosts the view
-    if getattr(args, 'compose', False):
+    compose = getattr(args, 'compose', False)
+    if compose:
         procs.append(composed_process(plan, scenario, extra, out, view))
-        hosted = True
     for spec in [] if procs else plan['nodes']:
         files = graph_desc.param_files(spec) + [scenario, extra]
         log = out / 'logs' / f'{spec.name}.log'
         if spec.name == 'recorder' and view is not None:  # the view rides on its readers
             procs.append(NodeProcess(spec, composed_argv(['recorder', 'view'], files + [view]), log))
-            hosted = True
         else:
             procs.append(NodeProcess(spec, node_argv(spec, files), log))
-    if view is not None and not hosted:
+    # hosted by the composed process or the recorder's, else a process of its own
+    if view is not None and not compose and not any(s.name == 'recorder' for s in plan['nodes']):
         procs.append(live_view.own_process(view, out))
     g = Graph(procs)
     stop_signal: list[int] = []

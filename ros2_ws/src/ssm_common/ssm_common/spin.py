@@ -106,6 +106,14 @@ def run(make_node: Callable[[object, StopFlag], Node], *, name: str,
                      signal_exit=signal_exit, on_signal_stop=on_signal_stop)
 
 
+def close_nodes(nodes: Sequence[Node]) -> None:
+    """Call each node's ``close()``, if it has one, in reverse order of creation."""
+    for node in reversed(nodes):
+        closer = getattr(node, 'close', None)
+        if callable(closer):
+            closer()
+
+
 def run_nodes(make_nodes: Callable[[object, StopFlag], list[Node]], *, name: str,
               args: Sequence[str], executor: str | Callable[[list[Node]], str] = 'events',
               signal_exit: bool = False,
@@ -155,10 +163,7 @@ def run_nodes(make_nodes: Callable[[object, StopFlag], list[Node]], *, name: str
                 code = 128 + stop.signal
             if on_signal_stop is not None:
                 on_signal_stop(ex, nodes)
-        for node in reversed(nodes):
-            closer = getattr(node, 'close', None)
-            if callable(closer):
-                closer()
+        close_nodes(nodes)
     except NodeFailure as exc:
         print(f'[{name}] error: {exc}', file=sys.stderr, flush=True)
         code = EXIT_FAILURE

@@ -155,9 +155,8 @@ class RecorderNode(Node):
             except OSError as exc:
                 self._write_failed(exc)
                 return
-            if taps:
-                for fn in taps:
-                    fn(data, core.last_log_ns)
+            for fn in taps:
+                fn(data, core.last_log_ns)
             if t is not None:
                 self._publish_progress(t)
         return cb

@@ -193,6 +193,10 @@ class ViewNode(Node):
             self._now_ns = max(self._now_ns, t)
         else:
             t = self._now_ns
+        self._deliver(name, data, t, latched)
+
+    def _deliver(self, name: str, data: bytes, t: int, latched: bool) -> None:
+        """Keep a latched topic's newest message; log the message if its decimator lets it."""
         if latched:
             self._latched[name] = (data, t)
         if self.decimators[name].take():
@@ -200,14 +204,8 @@ class ViewNode(Node):
 
     def _tapped(self, name: str, latched: bool):
         """The tap of ``name``: the recorder gives the log time it recorded the message at."""
-        take = self.decimators[name].take
-        log = self.channels[name].log
-
         def forward(data: bytes, t: int) -> None:
-            if latched:
-                self._latched[name] = (data, t)
-            if take():
-                log(data, log_time=t)
+            self._deliver(name, data, t, latched)
         return forward
 
     def _forwarder(self, name: str, stamped: bool, latched: bool):
