@@ -46,6 +46,20 @@ def test_a_node_prefixed_override_of_a_shared_fact_is_refused_with_the_name_to_u
         _resolve([text])
 
 
+@pytest.mark.parametrize('text,message', [
+    ('course.file=/no/such/course.yaml', r'^command line .*: course\.file: /no/such/course\.yaml does not exist'),
+    ('look_ahead=-1', r'^command line .*: look_ahead: -1(\.0)? is out of range; allowed range is \[0\.05, 2\]'),
+])
+def test_a_bad_shared_value_is_named_as_the_user_set_it_not_as_one_nodes(text, message):
+    with pytest.raises(scn.ScenarioError, match=message):
+        _resolve([text])
+
+
+def test_a_bad_node_value_keeps_its_node_prefix():
+    with pytest.raises(scn.ScenarioError, match=r'^command line .*: controller\.kp: .* out of range'):
+        _resolve(['controller.kp=-5'])
+
+
 def test_overrides_that_are_neither_node_nor_shared_are_refused():
     with pytest.raises(scn.ScenarioError, match="'kp' is not a shared fact"):
         _resolve(['/**.kp=0.5'])

@@ -211,7 +211,9 @@ def check(scenario: Scenario, nodes: Iterable[NodeSpec],
             result[spec.name] = from_flat(cls, values)
         except ParameterError as exc:
             where = _locate(scenario, spec.name, str(exc), overrides)
-            raise ScenarioError(f'{where}{spec.name}.{exc}') from exc
+            # a shared fact is named as the user sets it (course.file), not as one node's
+            prefix = '' if str(exc).split(':', 1)[0] in shared else f'{spec.name}.'
+            raise ScenarioError(f'{where}{prefix}{exc}') from exc
     for section, flat in scenario.sections.items():
         if section == WILDCARD:
             for name in flat:
@@ -239,7 +241,8 @@ def _locate(scenario: Scenario, section: str, message: str,
             overrides: Mapping[str, Mapping[str, Any]]) -> str:
     """Where the value named at the start of ``message`` came from, as an error prefix."""
     name = message.split(':', 1)[0]
-    if name in overrides.get(section, {}):  # the command line wins over the scenario
+    if name in overrides.get(section, {}) or name in overrides.get(WILDCARD, {}):
+        # the command line wins over the scenario (a shared fact is set there without a node)
         return 'command line (--param or a run option): '
     for sec in (section, WILDCARD):
         if (sec, name) in scenario.lines:
