@@ -37,10 +37,15 @@ def _random_case(rnd: random.Random) -> tuple[tuple[float, ...], Inputs, float]:
     return state, inp, rnd.choice((1e-4, 1e-3, 2.5e-5))
 
 
+COMPILED = pytest.mark.parametrize('compiled', [True, False], ids=['compiled', 'interpreted'])
+"""The kernel as machine code (core.jit, numba) and as the Python source it is made from."""
+
+
+@COMPILED
 @pytest.mark.parametrize('variant', sorted(VARIANTS))
-def test_fused_step_is_rk4_of_the_derivative_bit_for_bit(variant):
+def test_fused_step_is_rk4_of_the_derivative_bit_for_bit(variant, compiled):
     dyn = VehicleDynamics(params(VARIANTS[variant]))
-    body = BodyStepper(dyn)
+    body = BodyStepper(dyn, compiled=compiled)
     rnd = random.Random(f'body-step-{variant}')
     for _ in range(3000):
         state, inp, h = _random_case(rnd)
@@ -50,9 +55,10 @@ def test_fused_step_is_rk4_of_the_derivative_bit_for_bit(variant):
         assert list(map(repr, got)) == list(map(repr, want)), (state, inp, h)
 
 
-def test_fused_step_propagates_non_finite_states_like_the_generic_one():
+@COMPILED
+def test_fused_step_propagates_non_finite_states_like_the_generic_one(compiled):
     dyn = VehicleDynamics(params())
-    body = BodyStepper(dyn)
+    body = BodyStepper(dyn, compiled=compiled)
     inp = Inputs(1.0, 0.0, 1.0, 0.9, 1.0, 0.0)
     for bad in (math.nan, math.inf, -math.inf):
         state = (0.0, 0.0, 0.3, bad, 0.5, 1.0)
@@ -60,14 +66,15 @@ def test_fused_step_propagates_non_finite_states_like_the_generic_one():
         assert list(map(repr, body.step(state, *inp[:6], 1e-4))) == list(map(repr, want))
 
 
+@COMPILED
 @pytest.mark.parametrize('model', ['variable', 'static'])
-def test_substep_decides_the_friction_case_like_the_plant_did(model):
+def test_substep_decides_the_friction_case_like_the_plant_did(model, compiled):
     """substep = rear_slip + FrictionModel.update(grip force) + rk4_step under the case."""
     p = params({'friction.model': model})
     dyn = VehicleDynamics(p)
     w_r = p.vehicle.rear_load
     ref_friction, friction = FrictionModel(p.friction, w_r), FrictionModel(p.friction, w_r)
-    body = BodyStepper(dyn, friction, w_r)
+    body = BodyStepper(dyn, friction, w_r, compiled=compiled)
     rnd = random.Random(f'substep-{model}')
     for i in range(4000):
         state, inp, h = _random_case(rnd)
@@ -83,3 +90,24 @@ def test_substep_decides_the_friction_case_like_the_plant_did(model):
         assert (friction.case, friction.armed) == (ref_friction.case, ref_friction.armed)
     assert list(friction.transitions) == list(ref_friction.transitions)
     assert len(friction.transitions) > (10 if model == 'variable' else -1)
+
+
+def test_the_kernel_is_compiled_when_numba_is_there():
+    """The speed of the plant depends on it (docs/BENCHMARK.md); SSM_JIT=0 turns it off."""
+    from ssm_vehicle_sim.core import body_step, jit
+    pytest.importorskip('numba')
+    if not jit.enabled():
+        pytest.skip('SSM_JIT=0 in the environment')
+    assert hasattr(body_step._compiled, 'py_func')
+    assert jit.interpreted(body_step._compiled) is body_step.rk4_substep
+
+
+def test_ssm_jit_0_leaves_functions_interpreted(monkeypatch):
+    from ssm_vehicle_sim.core import jit
+
+    def f(x: float) -> float:
+        return 2.0 * x
+
+    monkeypatch.setenv('SSM_JIT', '0')
+    assert not jit.enabled()
+    assert jit.compile_scalar(f) is f and jit.interpreted(f) is f

@@ -37,10 +37,12 @@ class LaggedServo:
         if not (time_constant >= 0.0 and rate_limit > 0.0 and max_angle > 0.0 and dt > 0.0):
             raise SimError('servo needs time_constant >= 0 [s], rate_limit > 0 [rad/s], '
                            'max_angle > 0 [rad] and dt > 0 [s]')
+        # floats all (an int from a YAML would give the same numbers, but a second
+        # specialisation of the compiled plant step, core.step_kernel)
         self.decay = math.exp(-dt / time_constant) if time_constant > 0.0 else 0.0
-        self.max_step = rate_limit * dt
-        self.max_angle = max_angle
-        self.dt = dt
+        self.max_step = float(rate_limit * dt)
+        self.max_angle = float(max_angle)
+        self.dt = float(dt)
         self.angle = self._clamp(float(angle))
         self.target = self.angle
         self.rate = 0.0
@@ -48,6 +50,10 @@ class LaggedServo:
     def _clamp(self, value: float) -> float:
         m = self.max_angle
         return m if value > m else -m if value < -m else value
+
+    def packed(self) -> tuple[float, float, float, float, float, float]:
+        """``(angle, target, decay, max step, max angle, dt)``: ``step_kernel.Servo``."""
+        return self.angle, self.target, self.decay, self.max_step, self.max_angle, self.dt
 
     def set_target(self, target: float) -> None:
         """New target angle [rad] (clamped to the angle limit)."""
@@ -94,6 +100,18 @@ class DeadTimeLine:
         while q and q[0][0] <= t_ns:
             self.value = q.popleft()[1]
         return self.value
+
+    def window(self, t_ns: int, end_ns: int, none_due: int) -> tuple[float, int, float] | None:
+        """``(value at t_ns, due time [ns] of the next entry before end_ns, its value)``, with
+        ``none_due`` and the value when no entry falls due in ``(t_ns, end_ns)``; None when
+        more than one does (the caller then asks :meth:`value_at` substep by substep)."""
+        value = self.value_at(t_ns)
+        q = self._queue
+        if not q or q[0][0] >= end_ns:
+            return value, none_due, value
+        if len(q) > 1 and q[1][0] < end_ns:
+            return None
+        return value, q[0][0], q[0][1]
 
     def __len__(self) -> int:
         return len(self._queue)

@@ -53,6 +53,29 @@ class Transition(NamedTuple):
     to_case: int
 
 
+def next_case(variable: bool, case: int, case_start_ns: int, t_ns: int, rear_grip_force: float,
+              rear_slip: float, trigger_force: float, drift_ns: int,
+              end_of_slip_angle: float) -> int:
+    """The case for the substep starting at ``t_ns`` [ns], from the case that holds and began
+    at ``case_start_ns`` [ns] (at most one transition; see the module docstring).
+
+    Plain scalars in and out, so that the compiled substep (``core.body_step``) calls this
+    very function; :meth:`FrictionModel.update` is its interpreted caller.
+    """
+    if not variable:
+        return case
+    demand_high = abs(rear_grip_force) > trigger_force
+    if case == GRIP:
+        if demand_high:
+            return DRIFT
+    elif case == DRIFT:
+        if t_ns - case_start_ns >= drift_ns:
+            return SLIP
+    elif abs(rear_slip) < end_of_slip_angle and not demand_high:
+        return GRIP
+    return case
+
+
 class FrictionModel:
     """State machine of the friction case (see module docstring).
 
@@ -104,19 +127,11 @@ class FrictionModel:
 
         At most one case transition happens per call.
         """
-        if not self.variable:
-            return self.case
-        case = self.case
-        demand_high = abs(rear_grip_force) > self.trigger_force
-        if case == GRIP:
-            if demand_high:
-                self._enter(DRIFT, t_ns)
-        elif case == DRIFT:
-            if t_ns - self.case_start_ns >= self.drift_ns:
-                self._enter(SLIP, t_ns)
-        elif abs(rear_slip) < self.end_of_slip_angle and not demand_high:
-            self._enter(GRIP, t_ns)
-        return self.case
+        case = next_case(self.variable, self.case, self.case_start_ns, t_ns, rear_grip_force,
+                         rear_slip, self.trigger_force, self.drift_ns, self.end_of_slip_angle)
+        if case != self.case:
+            self._enter(case, t_ns)
+        return case
 
     def _enter(self, case: int, t_ns: int) -> None:
         self.transitions.append(Transition(t_ns, self.case, case))

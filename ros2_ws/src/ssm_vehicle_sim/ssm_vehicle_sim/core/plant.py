@@ -24,6 +24,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
+from ssm_vehicle_sim.core import jit, step_kernel
 from ssm_vehicle_sim.core.ackermann import AckermannBody
 from ssm_vehicle_sim.core.actuators import CameraArm, SteeringServo
 from ssm_vehicle_sim.core.body_step import BodyStepper
@@ -33,6 +36,7 @@ from ssm_vehicle_sim.core.friction import FrictionModel, PaperLimits
 from ssm_vehicle_sim.core.params import STEP_NS, VehicleSimParams
 from ssm_vehicle_sim.core.physical import PhysicalBody
 from ssm_vehicle_sim.core.schedule import Command
+from ssm_vehicle_sim.core.step_kernel import NO_DUE
 
 __all__ = ['Command', 'Plant', 'PlantOutput', 'yaw_to_quaternion']
 
@@ -112,9 +116,11 @@ class Plant:
 
     Args:
         params: validated parameters of the node.
+        fused: step the paper model 1 ms per call of ``core.step_kernel`` (compiled); False:
+            substep by substep in Python (the same numbers, bit for bit; for tests).
     """
 
-    def __init__(self, params: VehicleSimParams) -> None:
+    def __init__(self, params: VehicleSimParams, fused: bool = True) -> None:
         self.params = params
         sim, ini = params.sim, params.initial
         self.substep_ns = sim.physics_step_ns
@@ -133,6 +139,12 @@ class Plant:
             self.body: BodyStepper | PhysicalBody = self.physical
         else:
             self.body = BodyStepper(self.dynamics, self.friction, self.rear_load)
+        # the paper model steps 1 ms per call of compiled code (core.step_kernel)
+        self._fused = fused and self.physical is None
+        self._kernel = step_kernel.compiled_plant_step
+        if self._fused and jit.enabled():
+            step_kernel.warm_up()
+        self._transitions = np.zeros((max(self.substeps, 1), 3), dtype=np.int64)
         self._paper_limits = PaperLimits(params, self.friction)
         self.arm = CameraArm(params.arm_servo, self.dt, ini.arm_angle)
         self.steering = SteeringServo(params.steer_servo, self.dt, ini.steer_angle)
@@ -177,6 +189,8 @@ class Plant:
             self.front_target = cmd.front_target
         arm, steering, substep = self.arm, self.steering, self.body.substep
         drive, dt, substep_ns, state = self.drive, self.dt, self.substep_ns, self.state
+        if self._fused and self._fused_step(t0):
+            return
         cos, sin = math.cos, math.sin
         if self.front_active:
             front = self.front_steering
@@ -202,6 +216,37 @@ class Plant:
         self._k += 1
         self._output = None
         self._check(state)
+
+    def _fused_step(self, t0: int) -> bool:
+        """Step ``k`` of the paper model in one call of ``step_kernel.plant_step``; False
+        (nothing done) when a dead-time line would release two targets within the step."""
+        end = t0 + STEP_NS
+        rear = self.steering.line.window(t0, end, NO_DUE)
+        front = (self.front_steering.line.window(t0, end, NO_DUE) if self.front_active
+                 else (0.0, NO_DUE, 0.0))
+        if rear is None or front is None:
+            return False
+        f, body = self.friction, self.body
+        rs, fs, arm = self.steering.servo, self.front_steering.servo, self.arm.servo
+        drive = self.drive if type(self.drive) is float else float(self.drive)
+        (state, rs.angle, rs.rate, rs.target, f_angle, f_rate, f_target, arm.angle, arm.rate,
+         case, start, n) = self._kernel(
+            self.state, self.substeps, t0, self.substep_ns, self.dt, drive, rs.packed(), *rear,
+            self.front_active, fs.packed(), *front, arm.packed(), f.case, f.case_start_ns,
+            f.variable, body._trigger_force, f.drift_ns, body._end_of_slip, body._grip_gain,
+            body._gains, body._constants, self._transitions)
+        last = t0 + (self.substeps - 1) * self.substep_ns
+        self.steering.line.value_at(last)        # drop what the kernel consumed
+        if self.front_active:
+            fs.angle, fs.rate, fs.target = f_angle, f_rate, f_target
+            self.front_steering.line.value_at(last)
+        for t, _, to_case in self._transitions[:n].tolist():
+            f._enter(to_case, t)
+        self.state = state
+        self._k += 1
+        self._output = None
+        self._check(state)
+        return True
 
     def _check(self, state: State) -> None:
         x, y, th, vx, vy, w = state
