@@ -38,7 +38,7 @@ def _random_case(rnd: random.Random) -> tuple[tuple[float, ...], Inputs, float]:
 
 
 COMPILED = pytest.mark.parametrize('compiled', [True, False], ids=['compiled', 'interpreted'])
-"""The kernel as machine code (core.jit, numba) and as the Python source it is made from."""
+"""The kernel as machine code (ssm_common.jit, numba) and as the Python source it is made from."""
 
 
 @COMPILED
@@ -94,7 +94,8 @@ def test_substep_decides_the_friction_case_like_the_plant_did(model, compiled):
 
 def test_the_kernel_is_compiled_when_numba_is_there():
     """The speed of the plant depends on it (docs/BENCHMARK.md); SSM_JIT=0 turns it off."""
-    from ssm_vehicle_sim.core import body_step, jit
+    from ssm_common import jit
+    from ssm_vehicle_sim.core import body_step
     pytest.importorskip('numba')
     if not jit.enabled():
         pytest.skip('SSM_JIT=0 in the environment')
@@ -103,7 +104,7 @@ def test_the_kernel_is_compiled_when_numba_is_there():
 
 
 def test_ssm_jit_0_leaves_functions_interpreted(monkeypatch):
-    from ssm_vehicle_sim.core import jit
+    from ssm_common import jit
 
     def f(x: float) -> float:
         return 2.0 * x

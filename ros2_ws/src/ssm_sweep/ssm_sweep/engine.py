@@ -110,7 +110,11 @@ def connect(scheduler: str | None, workers: int):
     from distributed import Client, LocalCluster
     # the scheduler's HTTP server moves to a free port by itself; no need to say so
     warnings.filterwarnings('ignore', message='Port .* is already in use')
+    # the worker's statistical profiler samples every thread's stack every 10 ms: CPU
+    # taken from the point, and frames (with their buffers) kept alive (issue 18's
+    # BufferError); nothing here reads it
     dask.config.set({'distributed.worker.daemon': False,
+                     'distributed.worker.profile.enabled': False,
                      'distributed.comm.timeouts.connect': f'{CONNECT_TIMEOUT_S:g}s',
                      'distributed.scheduler.allowed-failures': 3})
     if scheduler:
@@ -137,8 +141,11 @@ def connect(scheduler: str | None, workers: int):
 
 
 def warm_up() -> None:
-    """Import the point's code on a worker (1-2 s) before the first point is timed."""
+    """Import the point's code on a worker (1-2 s) and load the plant's compiled step
+    (``ssm_vehicle_sim.core.step_kernel``, 0.3 s) before the first point is timed."""
     import ssm_sweep.point  # noqa: F401
+    from ssm_vehicle_sim.core import step_kernel
+    step_kernel.warm_up()
 
 
 def describe(client, cluster) -> EngineInfo:

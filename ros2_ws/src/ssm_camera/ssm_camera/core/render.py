@@ -35,6 +35,7 @@ import numpy as np
 from ssm_vehicle_sim.core.course import Course
 from ssm_vehicle_sim.core.path_course import PathCourse
 
+from ssm_camera.core import render_kernels
 from ssm_camera.core.camera import CameraModel
 from ssm_camera.core.distance_field import DistanceField
 from ssm_camera.core.errors import InvalidPoseError
@@ -64,6 +65,7 @@ class Renderer:
 
     def __init__(self, course: Course | PathCourse, model: CameraModel) -> None:
         use_one_opencv_thread()
+        render_kernels.warm_up()
         self.course = course
         self.model = model
         p = model.params
@@ -84,6 +86,7 @@ class Renderer:
         self._cap = (2.0 * np.minimum(half_w, half_t)).astype(np.float32)  # largest overlap [m]
         slope = np.where(valid, (self.tape - self.background) / (2.0 * half_w), 0.0)
         self._slope = slope.astype(np.float32)                       # DN per metre of overlap
+        self._grey_offset = np.float32(self.background + 0.5)         # + 0.5: truncation rounds
         self.field: DistanceField | None = None
         if isinstance(course, Course):
             # course frame shifted to the middle of the centre segment
@@ -131,8 +134,12 @@ class Renderer:
         """
         overlap = self.overlap(x, y, theta, arm_angle)
         if not self.effects.active:
+            if render_kernels.COMPILED:
+                frame = np.empty(overlap.size, np.uint8)
+                render_kernels.grey_levels(overlap, self._slope, self._grey_offset, frame)
+                return frame.reshape(self.shape)
             out = np.multiply(overlap, self._slope, out=self._tmp)
-            out += np.float32(self.background + 0.5)  # + 0.5 then truncation rounds
+            out += self._grey_offset
             return out.astype(np.uint8).reshape(self.shape)
         if stamp_ns is not None and stamp_ns < 0:
             raise InvalidPoseError(f'stamp_ns = {stamp_ns} must be >= 0 [ns]')
@@ -162,15 +169,17 @@ class Renderer:
         m = np.array([[c, -s, tx], [s, c, ty]])
         cv2.transform(self._body, m, self._pts)
         px, py = self._px, self._py
-        ax = np.abs(px, out=self._tmp)
-        ax -= self._half_len
-        np.maximum(ax, 0.0, out=ax)
-        np.copyto(self._py_flat, py)
+        if render_kernels.COMPILED:   # the numpy passes below, fused (render_kernels)
+            ax = self._tmp
+            render_kernels.segment_offsets(self._pts, self._half_len, ax, self._py_flat)
+        else:
+            ax = np.abs(px, out=self._tmp)
+            ax -= self._half_len
+            np.maximum(ax, 0.0, out=ax)
+            np.copyto(self._py_flat, py)
         dist = cv2.magnitude(ax, self._py_flat, self._dist)  # distance to the centre segment [m]
         cv2.absdiff(dist, self._radius, dist)  # |d| = |dist - R| to the centreline [m]
-        ov = np.subtract(self._reach, dist, out=self._overlap)
-        np.minimum(ov, self._cap, out=ov)
-        np.maximum(ov, 0.0, out=ov)
+        ov = self._clip_overlap(dist)
         if self._gap_points is not None:
             gx = self._gap_points[:, 0] - (tx + self._mid_x)
             gy = self._gap_points[:, 1] - (ty + self._mid_y)
@@ -195,10 +204,7 @@ class Renderer:
         cv2.remap(f.dist, self._pts.reshape(*self.shape, 2), None, cv2.INTER_LINEAR,
                   dst=self._dist.reshape(self.shape), borderMode=cv2.BORDER_CONSTANT,
                   borderValue=f.far)
-        dist = self._dist
-        ov = np.subtract(self._reach, dist, out=self._overlap)
-        np.minimum(ov, self._cap, out=ov)
-        np.maximum(ov, 0.0, out=ov)
+        ov = self._clip_overlap(self._dist)
         if self._gap_points is not None:
             gx = self._gap_points[:, 0] - cx
             gy = self._gap_points[:, 1] - cy
@@ -209,6 +215,17 @@ class Renderer:
                 row = np.clip(np.rint(self._py[idx]), 0, rows - 1).astype(np.intp)
                 hidden = np.asarray(self.course.in_gap(f.progress[row, col]), dtype=bool)
                 ov[idx[hidden]] = 0.0
+        return ov
+
+    def _clip_overlap(self, dist: np.ndarray) -> np.ndarray:
+        """``clip(t/2 + w/2 - |d|, 0, cap)`` [m] per pixel into the overlap buffer."""
+        ov = self._overlap
+        if render_kernels.COMPILED:
+            render_kernels.footprint_overlap(dist, self._reach, self._cap, ov)
+            return ov
+        np.subtract(self._reach, dist, out=ov)
+        np.minimum(ov, self._cap, out=ov)
+        np.maximum(ov, 0.0, out=ov)
         return ov
 
     def _apply_gaps(self, ov: np.ndarray, px: np.ndarray, py: np.ndarray) -> None:

@@ -33,7 +33,7 @@ from __future__ import annotations
 import math
 
 from ssm_vehicle_sim.core.dynamics import State, VehicleDynamics
-from ssm_vehicle_sim.core import jit
+from ssm_common import jit
 from ssm_vehicle_sim.core.friction import DRIFT, GRIP, SLIP, FrictionModel, next_case
 from ssm_vehicle_sim.core.tyre import DEG_PER_RAD, TyreCurve
 
@@ -55,7 +55,7 @@ class BodyStepper:
         friction: the plant's friction state machine, for :meth:`substep` (its case table
             is read once: the coefficients of each case become :data:`Gains`).
         rear_load: W_r [N], the factor of mu_k in the kinetic friction D_r = mu_k W_r.
-        compiled: run the compiled kernel (:mod:`~ssm_vehicle_sim.core.jit`; the same
+        compiled: run the compiled kernel (:mod:`~ssm_common.jit`; the same
             results, bit for bit); False: its interpreted source.
     """
 
@@ -153,7 +153,7 @@ def rk4_substep(state: State, cd: float, sd: float, fd: float, gd: float, drive:
     follows :func:`~ssm_vehicle_sim.core.friction.next_case` from ``case`` (begun at
     ``case_start_ns`` [ns]) on the rear slip and grip force of the first stage; else ``case``
     holds. ``constants``: :attr:`BodyStepper._constants`. Scalars only, compiled by
-    :func:`~ssm_vehicle_sim.core.jit.compile_scalar` (:data:`_compiled`).
+    :func:`~ssm_common.jit.compile_scalar` (:data:`_compiled`).
     """
     (m, inertia, lf, lr, eps, feps2, front_rolling, rear_rolling,
      f4, f3, f2, f1, f_max, f_sat, r4, r3, r2, r1, r_max, r_sat,

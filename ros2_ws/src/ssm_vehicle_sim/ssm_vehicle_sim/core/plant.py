@@ -26,7 +26,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ssm_vehicle_sim.core import jit, step_kernel
+from ssm_common import jit
+from ssm_vehicle_sim.core import step_kernel
 from ssm_vehicle_sim.core.ackermann import AckermannBody
 from ssm_vehicle_sim.core.actuators import CameraArm, SteeringServo
 from ssm_vehicle_sim.core.body_step import BodyStepper

@@ -38,7 +38,11 @@ class Command:
     def __post_init__(self) -> None:
         for name in ('arm_target', 'steer_target', 'drive', 'front_target'):
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
+            # a float (every command of the graph) needs only the finiteness test; the ABC
+            # check of numbers.Real was a third of the plant's per-step bookkeeping
+            if (type(value) is not float and (isinstance(value, bool)
+                                              or not isinstance(value, numbers.Real))) \
+                    or not math.isfinite(value):
                 raise CommandError(f'command {name} = {value!r} is not a finite number')
         if not 0.0 <= self.drive <= 1.0:
             raise CommandError(f'command drive = {self.drive!r} is outside [0, 1] (0 stops, 1 full duty)')

@@ -5,7 +5,7 @@ steering servo's dead-time line and lag, the arm servo's lag, then
 :meth:`~ssm_vehicle_sim.core.body_step.BodyStepper.substep`. Ten substeps per sim ms made
 that ten round trips between the interpreter and the compiled RK4 kernel, and the servos'
 arithmetic interpreted. :func:`plant_step` runs the whole step in one call of compiled code
-(:mod:`~ssm_vehicle_sim.core.jit`) with the same operations in the same order, so the
+(:mod:`~ssm_common.jit`) with the same operations in the same order, so the
 results are bit for bit those of the per-substep loop (tests/unit/vehicle_sim/test_step_kernel.py
 compares the two, and :class:`~ssm_vehicle_sim.core.plant.Plant` keeps that loop for the
 physical tyre model).
@@ -26,9 +26,10 @@ import math
 
 import numpy as np
 
-from ssm_vehicle_sim.core import jit
+from ssm_common import jit
 from ssm_vehicle_sim.core.body_step import _compiled as _rk4_substep
 from ssm_vehicle_sim.core.dynamics import State
+from ssm_vehicle_sim.core.friction import GRIP
 
 NO_DUE = 2 ** 62
 """Due time [ns] that marks "no entry of a dead-time line is due within this step"."""
@@ -106,10 +107,12 @@ def plant_step(state: State, substeps: int, t0_ns: int, substep_ns: int, h: floa
 
 
 def warm_up() -> None:
-    """Load (or compile) :data:`compiled_plant_step` now, with the argument types
-    ``Plant`` passes, so that start-up and not the first step pays for it (once per
-    process; a no-op without numba)."""
+    """Load (or compile) :data:`compiled_plant_step` and the RK4 kernel now, with the
+    argument types ``Plant`` and ``BodyStepper`` pass, so that start-up and not the first
+    step pays for it (about 0.3 s once per process; a no-op without numba)."""
     servo = (0.0, 0.0, 0.0, 0.01, 0.6, 1e-4)
+    _rk4_substep((0.0,) * 6, 1.0, 0.0, 1.0, 0.0, 0.0, 1e-4, 0, True, GRIP, 0, True, 1.0, 1,
+                 0.0, 0.0, (0.0,) * 9, (1.0,) * 26)   # BodyStepper's own calls
     compiled_plant_step((0.0,) * 6, 1, 0, 100_000, 1e-4, 0.0, servo, 0.0, NO_DUE, 0.0, False,
                         servo, 0.0, NO_DUE, 0.0, servo, 1, 0, True, 1.0, 1, 0.0, 0.0,
                         (0.0,) * 9, (1.0,) * 26, np.zeros((1, 3), dtype=np.int64))
