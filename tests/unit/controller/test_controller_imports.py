@@ -1,7 +1,7 @@
 """The controller core depends on numpy, OpenCV and a few ROS-free modules of ssm_common only
-(its parameter machinery and facts; the CDR wire format of the standard messages, the stamp
-pairing and the topic contract, which ``core.session`` reads and writes): nothing simulated,
-no rclpy."""
+(its parameter machinery and facts; the optional numba compilation of ``ssm_common.jit``; the
+CDR wire format of the standard messages, the stamp pairing and the topic contract, which
+``core.session`` reads and writes): nothing simulated, no rclpy."""
 from __future__ import annotations
 
 import ast
@@ -13,7 +13,7 @@ import ssm_controller.core as core
 
 CORE = Path(core.__file__).resolve().parent
 ALLOWED_TOP = {'numpy', 'cv2', 'ssm_controller', '__future__'}
-ALLOWED_MODULES = {'ssm_common.params', 'ssm_common.facts', 'ssm_common.raw_cdr',
+ALLOWED_MODULES = {'ssm_common.params', 'ssm_common.facts', 'ssm_common.raw_cdr', 'ssm_common.jit',
                    'ssm_common.pairing', 'ssm_common.topics'}
 
 

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from ssm_controller.core import stripe_kernel
 from ssm_controller.core.errors import EmptyImageError, ImageDtypeError, ImageShapeError
 from ssm_controller.core.geometry import Intrinsics, bearing_from_offset
 from ssm_controller.core.params import ControllerParams
@@ -86,6 +87,7 @@ class TapeDetector:
 
     def __init__(self, params: ControllerParams, intrinsics: Intrinsics | None = None) -> None:
         use_one_opencv_thread()
+        stripe_kernel.warm_up()
         self.params = params
         self._luts: dict[int, np.ndarray] = {}
         self.set_intrinsics(intrinsics if intrinsics is not None else Intrinsics(
@@ -143,24 +145,31 @@ class TapeDetector:
         contrast = cv2.mean(band, mask)[0] - float(floor_mean[0, 0])
         if contrast < d.min_contrast:
             return Detection(False, _NAN, _NAN, _NAN, 0.0, 0, float(thr), contrast)
-        counts = cv2.reduce(mask, 1, cv2.REDUCE_SUM, dtype=cv2.CV_32S).ravel()  # 255 x count
-        stripe = (counts >= 255 * d.min_stripe_px) & (counts <= 255 * d.max_stripe_px)
-        n = int(np.count_nonzero(stripe))
-        n_rows = stripe.size
-        if n < d.fit_order + 1 or n < d.min_quality * n_rows:
-            return Detection(False, _NAN, _NAN, _NAN, 0.0, n, float(thr), contrast)
         # weights: grey level above the floor (+ noise margin), so partly covered edge pixels
         # count with their coverage and the centroid is unbiased
         level = float(floor_mean[0, 0]) + d.noise_margin * float(floor_std[0, 0])
-        weights = cv2.LUT(band, self._floor_lut(min(255, int(math.ceil(level)))))  # float32
-        sums = weights @ self._cols                           # per row: [sum w, sum w*u]
-        sums *= stripe[:, None]
-        moments = (sums.T @ self._vpow).tolist()              # [[sum w dv^k], [sum w u dv^k]]
+        floor = min(255, int(math.ceil(level)))
+        n_rows = band.shape[0]
+        if stripe_kernel.COMPILED:    # the numpy path below in one pass, the same numbers
+            n, cut, m0, m1, m2, m3, m4, r0, r1, r2 = stripe_kernel.stripe_moments(
+                band, mask, floor, d.min_stripe_px, d.max_stripe_px, self._vpow)
+            moments = [[m0, m1, m2, m3, m4], [r0, r1, r2]]
+        else:
+            counts = cv2.reduce(mask, 1, cv2.REDUCE_SUM, dtype=cv2.CV_32S).ravel()  # 255 x count
+            stripe = (counts >= 255 * d.min_stripe_px) & (counts <= 255 * d.max_stripe_px)
+            n = int(np.count_nonzero(stripe))
+            cut = int(np.count_nonzero(stripe & ((mask[:, 0] | mask[:, -1]) > 0)))
+        if n < d.fit_order + 1 or n < d.min_quality * n_rows:
+            return Detection(False, _NAN, _NAN, _NAN, 0.0, n, float(thr), contrast)
+        if not stripe_kernel.COMPILED:
+            weights = cv2.LUT(band, self._floor_lut(floor))       # float32
+            sums = weights @ self._cols                           # per row: [sum w, sum w*u]
+            sums *= stripe[:, None]
+            moments = (sums.T @ self._vpow).tolist()              # [[sum w dv^k], [sum w u dv^k]]
         fit = _fit(moments[0], moments[1], d.fit_order)
         if fit is None:
             return Detection(False, _NAN, _NAN, _NAN, 0.0, n, float(thr), contrast)
         u_ref, slope = fit
-        cut = np.count_nonzero(stripe & ((mask[:, 0] | mask[:, -1]) > 0))
         quality = float(n - cut) / n_rows
         k = self._intr
         offset = u_ref - k.cx
