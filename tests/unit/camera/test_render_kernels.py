@@ -80,3 +80,31 @@ def test_the_loops_keep_numpys_rules_for_nan_signed_zero_and_inf():
     frame = np.empty(ov.size, np.uint8)
     render_kernels.grey_levels(ov, slope, np.float32(40.5), frame)
     assert frame.tobytes() == (ov * slope + np.float32(40.5)).astype(np.uint8).tobytes()
+
+
+def test_every_buffer_opencv_touches_is_on_one_alignment():
+    """OpenCV's vector/scalar split depends on addresses (render_kernels.ALIGN): a renderer made
+    after odd-sized allocations must still have all its cv2 buffers on the 64-byte boundary."""
+    junk = [np.empty(k, np.uint8) for k in (1, 3, 17, 100, 1000)]
+    for course in (Course(), course_file.load('s_bend')):
+        r = Renderer(course, MODEL)
+        buffers = [r._body, r._pts, r._tmp, r._py_flat, r._dist, r._overlap]
+        if r.field is not None:
+            buffers.append(r.field.dist)
+        assert render_kernels.ALIGN == 64
+        assert all(b.ctypes.data % 64 == 0 for b in buffers)
+        assert all(b.flags.c_contiguous for b in buffers)
+    for shape in (5, (7, 1, 2), (3, 33)):
+        a = render_kernels.aligned_zeros(shape, np.float32)
+        assert a.shape == (shape if isinstance(shape, tuple) else (shape,))
+        assert a.ctypes.data % 64 == 0 and not a.any()
+    del junk
+
+
+def test_two_renderers_give_the_same_distances_bit_for_bit():
+    """The symptom ALIGN cures: 1 ulp between two renderers' distances for the same pose."""
+    a, b = Renderer(Course(), MODEL), Renderer(Course(), MODEL)
+    rnd = random.Random('alignment')
+    for pose in _poses(Course(), rnd, 200):
+        assert a.overlap(*pose).tobytes() == b.overlap(*pose).tobytes(), pose
+        assert a._dist.tobytes() == b._dist.tobytes()

@@ -23,6 +23,8 @@ import numpy as np
 
 from ssm_vehicle_sim.core.path_course import PathCourse
 
+from ssm_camera.core import render_kernels
+
 FIELD_SPACING = 0.001
 """Grid spacing of the field [m] (1 mm: about half a pixel's footprint on the floor)."""
 
@@ -64,7 +66,9 @@ class DistanceField:
             if not course.closed and i in (0, len(course.pieces) - 1):
                 self._cut_ends(course, gx, gy, s, box_d, better)
         dist[~(dist <= band)] = self.far
-        self.dist = dist.astype(np.float32)
+        # on the renderer's alignment (render_kernels.ALIGN), like every buffer cv2 reads
+        self.dist = render_kernels.aligned_zeros(dist.shape, np.float32)
+        self.dist[...] = dist
         self.progress = prog.astype(np.float32)
 
     @staticmethod

@@ -77,7 +77,7 @@ class Renderer:
         n = rays.x.size
         valid = rays.valid.ravel()
         # floor points as an N x 1 x 2 float32 array for cv2.transform
-        self._body = np.zeros((n, 1, 2), np.float32)
+        self._body = render_kernels.aligned_zeros((n, 1, 2), np.float32)
         self._body[:, 0, 0] = rays.x.ravel()
         self._body[:, 0, 1] = rays.y.ravel()
         half_w = np.where(valid, rays.footprint_width.ravel() * 0.5, 1.0).astype(np.float64)
@@ -111,15 +111,15 @@ class Renderer:
             f = self.field
             self._box = (f.x0 - reach, f.y0 - reach, f.x0 + f.spacing * f.dist.shape[1] + reach,
                          f.y0 + f.spacing * f.dist.shape[0] + reach)
-        self._overlap = np.empty(n, np.float32)
-        self._tmp = np.empty(n, np.float32)
+        self._overlap = render_kernels.aligned_zeros(n, np.float32)
+        self._tmp = render_kernels.aligned_zeros(n, np.float32)
         # course-frame floor points (cv2.transform output, interleaved x, y) and views of them;
         # cv2.split would copy both planes at several times the cost of one np.copyto
-        self._pts = np.empty((n, 1, 2), np.float32)
+        self._pts = render_kernels.aligned_zeros((n, 1, 2), np.float32)
         self._px = self._pts[:, 0, 0]
         self._py = self._pts[:, 0, 1]
-        self._py_flat = np.empty(n, np.float32)  # contiguous y for cv2.magnitude
-        self._dist = np.empty(n, np.float32)
+        self._py_flat = render_kernels.aligned_zeros(n, np.float32)  # contiguous y for cv2.magnitude
+        self._dist = render_kernels.aligned_zeros(n, np.float32)
 
     def render(self, x: float, y: float, theta: float, arm_angle: float, *,
                stamp_ns: int | None = None) -> np.ndarray:

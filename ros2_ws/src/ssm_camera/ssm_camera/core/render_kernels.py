@@ -23,6 +23,24 @@ import numpy as np
 from ssm_common import jit
 
 
+ALIGN = 64
+"""Byte alignment of every buffer OpenCV reads or writes in the renderer. With numpy's own
+(16-byte) alignment, two renderers given the same pose and identical inputs to
+``cv2.magnitude`` got distances 1 ulp apart in one element near the end of the buffer: where
+OpenCV's vector loop ends and its scalar remainder begins depends on the addresses, and the
+two parts round differently (found by tests/unit/camera/test_render_kernels.py). On one fixed
+alignment a frame is a function of the pose alone, whatever the allocator did before."""
+
+
+def aligned_zeros(shape: int | tuple[int, ...], dtype: type) -> np.ndarray:
+    """A C-contiguous array of zeros whose data starts on an :data:`ALIGN`-byte boundary."""
+    count = int(np.prod(shape))
+    item = np.dtype(dtype).itemsize
+    raw = np.zeros(count * item + ALIGN, np.uint8)
+    start = (-raw.ctypes.data) % ALIGN
+    return raw[start:start + count * item].view(dtype).reshape(shape)
+
+
 def segment_offsets(pts: np.ndarray, half_len: np.float32, ax: np.ndarray,
                     py: np.ndarray) -> None:
     """``ax = max(|x| - half_len, 0)``, ``py = y`` for the points ``pts`` (N x 1 x 2 float32,
