@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from ssm_camera.core import render_kernels
+from ssm_common import jit
 from ssm_camera.core.camera import CameraModel
 from ssm_camera.core.params import CameraParams
 from ssm_camera.core.render import Renderer
@@ -16,7 +17,7 @@ from ssm_vehicle_sim.core.course import Course
 
 MODEL = CameraModel(CameraParams())
 
-needs_compiled = pytest.mark.skipif(not render_kernels.COMPILED,
+needs_compiled = pytest.mark.skipif(not jit.activate(default=True),
                                     reason='numba absent or SSM_JIT=0: the renderer uses numpy')
 
 
@@ -49,10 +50,10 @@ def test_fused_frames_are_the_numpy_frames_byte_for_byte(name, monkeypatch):
     for pose in _poses(course, rnd, 300):
         a = fused.render(*pose)
         ov_a = fused.overlap(*pose).copy()
-        monkeypatch.setattr(render_kernels, 'COMPILED', False)
+        monkeypatch.setattr(render_kernels, 'use_kernels', lambda: False)
         b = plain.render(*pose)
         ov_b = plain.overlap(*pose).copy()
-        monkeypatch.setattr(render_kernels, 'COMPILED', True)
+        monkeypatch.undo()
         assert a.dtype == b.dtype == np.uint8 and a.shape == b.shape
         assert a.tobytes() == b.tobytes(), pose
         assert ov_a.tobytes() == ov_b.tobytes(), pose

@@ -12,6 +12,7 @@ import pytest
 from ssm_camera.core.camera import CameraModel
 from ssm_camera.core.params import CameraParams
 from ssm_camera.core.render import Renderer
+from ssm_common import jit
 from ssm_common.params import replace_flat
 from ssm_controller.core import stripe_kernel
 from ssm_controller.core.detect import TapeDetector
@@ -20,7 +21,7 @@ from ssm_controller.core.params import ControllerParams
 from ssm_vehicle_sim.core import course_file
 from ssm_vehicle_sim.core.course import Course
 
-pytestmark = pytest.mark.skipif(not stripe_kernel.COMPILED,
+pytestmark = pytest.mark.skipif(not jit.activate(default=True),
                                 reason='numba absent or SSM_JIT=0: the detector uses numpy')
 
 DETECTORS = {
@@ -63,9 +64,9 @@ def test_compiled_stripes_give_the_numpy_detections_bit_for_bit(variant, monkeyp
     found = 0
     for i, frame in enumerate(_frames(variant, 150)):
         a = compiled.detect(frame)
-        monkeypatch.setattr(stripe_kernel, 'COMPILED', False)
+        monkeypatch.setattr(stripe_kernel, 'use_kernel', lambda: False)
         b = plain.detect(frame)
-        monkeypatch.setattr(stripe_kernel, 'COMPILED', True)
+        monkeypatch.undo()
         assert list(map(repr, dataclasses.astuple(a))) == list(map(repr, dataclasses.astuple(b))), i
         found += a.found
     assert found > 200          # most frames had a tape to measure, the rest tested refusals

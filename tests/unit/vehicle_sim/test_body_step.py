@@ -6,6 +6,7 @@ import random
 
 import pytest
 
+from ssm_common import jit
 from ssm_vehicle_sim.core.body_step import BodyStepper
 from ssm_vehicle_sim.core.dynamics import Inputs, VehicleDynamics
 from ssm_vehicle_sim.core.friction import FrictionModel
@@ -37,6 +38,7 @@ def _random_case(rnd: random.Random) -> tuple[tuple[float, ...], Inputs, float]:
     return state, inp, rnd.choice((1e-4, 1e-3, 2.5e-5))
 
 
+jit.activate(default=True)   # as the headless loop does (SSM_JIT=0: both cases interpreted)
 COMPILED = pytest.mark.parametrize('compiled', [True, False], ids=['compiled', 'interpreted'])
 """The kernel as machine code (ssm_common.jit, numba) and as the Python source it is made from."""
 
@@ -92,23 +94,44 @@ def test_substep_decides_the_friction_case_like_the_plant_did(model, compiled):
     assert len(friction.transitions) > (10 if model == 'variable' else -1)
 
 
-def test_the_kernel_is_compiled_when_numba_is_there():
-    """The speed of the plant depends on it (docs/BENCHMARK.md); SSM_JIT=0 turns it off."""
+def test_the_kernel_is_compiled_once_compiling_is_on():
+    """The speed of the headless loop depends on it (docs/BENCHMARK.md)."""
     from ssm_common import jit
     from ssm_vehicle_sim.core import body_step
     pytest.importorskip('numba')
-    if not jit.enabled():
+    if not jit.activate(default=True):
         pytest.skip('SSM_JIT=0 in the environment')
     assert hasattr(body_step._compiled, 'py_func')
     assert jit.interpreted(body_step._compiled) is body_step.rk4_substep
+    assert BodyStepper(VehicleDynamics(params()))._kernel is body_step._compiled
 
 
-def test_ssm_jit_0_leaves_functions_interpreted(monkeypatch):
-    from ssm_common import jit
+ACTIVE = """
+import json, os, sys
+from ssm_common import jit
+from ssm_vehicle_sim.core import body_step
+first = jit.activate(default=sys.argv[1] == 'on')
+print(json.dumps([first, jit.active(), hasattr(body_step._compiled, 'py_func'),
+                  'numba' in sys.modules]))
+"""
 
-    def f(x: float) -> float:
-        return 2.0 * x
 
-    monkeypatch.setenv('SSM_JIT', '0')
-    assert not jit.enabled()
-    assert jit.compile_scalar(f) is f and jit.interpreted(f) is f
+@pytest.mark.parametrize('env,default,want', [
+    (None, False, [False, False, False, False]),   # a ROS node: interpreted, numba not loaded
+    (None, True, [True, True, True, True]),        # the headless loop: compiled
+    ('1', False, [True, True, True, True]),        # SSM_JIT=1: compiled everywhere
+    ('0', True, [False, False, False, False]),     # SSM_JIT=0: nowhere
+])
+def test_where_compiling_is_on(env, default, want):
+    """``jit.activate``'s rule, each in a process of its own (it is once per process)."""
+    import json
+    import os
+    import subprocess
+    import sys
+    pytest.importorskip('numba')
+    environ = {k: v for k, v in os.environ.items() if k != 'SSM_JIT'}
+    if env is not None:
+        environ['SSM_JIT'] = env
+    out = subprocess.run([sys.executable, '-c', ACTIVE, 'on' if default else 'off'], env=environ,
+                         capture_output=True, text=True, check=True, timeout=120).stdout
+    assert json.loads(out.strip().splitlines()[-1]) == want

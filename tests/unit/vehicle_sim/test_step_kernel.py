@@ -6,11 +6,14 @@ import random
 
 import pytest
 
+from ssm_common import jit
 from ssm_vehicle_sim.core import step_kernel
 from ssm_vehicle_sim.core.actuators import DeadTimeLine
 from ssm_vehicle_sim.core.plant import Command, Plant
 
 from .helpers import params
+
+jit.activate(default=True)   # as the headless loop does (SSM_JIT=0: the kernel interpreted)
 
 VARIANTS = {
     'defaults (2 m/s, drifts)': {},

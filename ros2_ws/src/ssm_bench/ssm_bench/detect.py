@@ -18,6 +18,7 @@ from ssm_controller.core.detect import TapeDetector
 from ssm_controller.core.law import SsmController
 from ssm_controller.core.params import ControllerParams, DetectParams
 from ssm_controller.core.synthetic import stripe_frame
+from ssm_common import jit
 
 
 def best_of(fn: Callable[[int], object], frames: int, repeats: int = 5) -> tuple[float, float]:
@@ -34,6 +35,7 @@ def best_of(fn: Callable[[int], object], frames: int, repeats: int = 5) -> tuple
 
 def main(argv: list[str] | None = None) -> None:
     """Print us/frame for detection (both fit orders) and a full controller step."""
+    jit.activate(default=True)   # the cores as the headless loop runs them (SSM_JIT=0: not)
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--frames', type=int, default=5000)
     args = ap.parse_args(argv)

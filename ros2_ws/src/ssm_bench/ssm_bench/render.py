@@ -20,6 +20,7 @@ from ssm_camera.core.params import CameraParams
 from ssm_camera.core.render import Renderer
 from ssm_vehicle_sim.core import course_file
 from ssm_vehicle_sim.core.course import Course
+from ssm_common import jit
 
 
 def time_render(renderer: Renderer, frames: int, repeats: int = 5) -> tuple[float, float]:
@@ -42,6 +43,7 @@ def time_render(renderer: Renderer, frames: int, repeats: int = 5) -> tuple[floa
 
 def main(argv: list[str] | None = None) -> None:
     """Print us/frame for the renderer variants."""
+    jit.activate(default=True)   # the cores as the headless loop runs them (SSM_JIT=0: not)
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--frames', type=int, default=3000)
     ap.add_argument('--only', choices=('oval', 'gaps', 'effects', 's_bend', 'ellipse'),

@@ -28,14 +28,18 @@ import time
 from dataclasses import dataclass, field
 from typing import Any
 
+from ssm_camera.core import render_kernels
 from ssm_camera.core.camera import CameraModel
 from ssm_camera.core.render import Renderer
+from ssm_common import jit
 from ssm_common.planar import body_to_course, yaw_from_quaternion
+from ssm_controller.core import stripe_kernel
 from ssm_controller.core.geometry import Intrinsics
 from ssm_controller.core.law import SsmController
 from ssm_mocap.core import MocapEmulator
 from ssm_bringup import scenario as scn
 from ssm_bringup import graph as graph_desc
+from ssm_vehicle_sim.core import step_kernel
 from ssm_vehicle_sim.core.course import LapCounter
 from ssm_vehicle_sim.core.plant import Command, Plant, PlantOutput, yaw_to_quaternion
 from ssm_vehicle_sim.core.schedule import CommandSchedule
@@ -80,11 +84,23 @@ class HeadlessResult:
         return self.sim_s / self.wall_s if self.wall_s > 0 else 0.0
 
 
+def load_compiled() -> bool:
+    """Turn compiling on (``ssm_common.jit``; not with ``SSM_JIT=0``) and load the machine
+    code of the plant's step, the renderer's passes and the detector's stripe pass now
+    (about 0.5 s; 3 s if they must be compiled), so that no timed step pays for it."""
+    if not jit.activate(default=True):
+        return False
+    for kernels in (step_kernel, render_kernels, stripe_kernel):
+        kernels.warm_up()
+    return True
+
+
 class HeadlessLoop:
     """Plant -> camera -> controller -> (latency) -> plant, and plant -> mocap, in one loop."""
 
     def __init__(self, resolved: dict[str, Any], keep_odom: bool = True,
                  keep_poses: bool = False) -> None:
+        load_compiled()   # the hot loops as machine code (SSM_JIT=0: interpreted)
         vp = resolved[graph_desc.PLANT]
         cp, kp, mp = resolved['camera'], resolved['controller'], resolved['mocap']
         self.vp = vp

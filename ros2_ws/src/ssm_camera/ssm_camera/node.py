@@ -20,7 +20,7 @@ from ssm_camera.core.camera import CameraModel
 from ssm_camera.core.errors import CameraError
 from ssm_camera.core.params import CameraParams
 from ssm_camera.core.render import Renderer
-from ssm_common import graph_guard, odom_cdr, qos, raw_cdr, spin
+from ssm_common import graph_guard, jit, odom_cdr, qos, raw_cdr, spin
 from ssm_common.pairing import StampPairer
 from ssm_common.planar import yaw_from_quaternion
 from ssm_common.ros_params import declare_params, watch_params
@@ -45,6 +45,9 @@ class CameraNode(Node):
 
     def __init__(self, context, stop: spin.StopFlag, **node_kwargs) -> None:
         super().__init__('camera', context=context, **node_kwargs)
+        # the hot loop compiled only with SSM_JIT=1: a run of a few laps pays more for numba's
+        # start-up than it saves (ssm_common.jit)
+        jit.activate(default=False)
         self.stop = stop
         self.params: CameraParams = declare_params(self, CameraParams)
         self.model = CameraModel(self.params)

@@ -25,7 +25,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import CameraInfo, Image, JointState
 from std_msgs.msg import String
 
-from ssm_common import graph_guard, qos, spin
+from ssm_common import graph_guard, jit, qos, spin
 from ssm_common.ros_params import declare_params, watch_params
 from ssm_controller.core.params import ControllerParams, InputParams
 from ssm_controller.core.session import Answer, ControllerSession
@@ -46,6 +46,9 @@ class ControllerNode(Node):
 
     def __init__(self, context, stop: spin.StopFlag, **node_kwargs) -> None:
         super().__init__('controller', context=context, **node_kwargs)
+        # the hot loop compiled only with SSM_JIT=1: a run of a few laps pays more for numba's
+        # start-up than it saves (ssm_common.jit)
+        jit.activate(default=False)
         self.stop = stop
         self.params: ControllerParams = declare_params(self, ControllerParams)
         p = self.params

@@ -141,11 +141,11 @@ def connect(scheduler: str | None, workers: int):
 
 
 def warm_up() -> None:
-    """Import the point's code on a worker (1-2 s) and load the plant's compiled step
-    (``ssm_vehicle_sim.core.step_kernel``, 0.3 s) before the first point is timed."""
+    """Import the point's code on a worker (1-2 s) and load the compiled hot loops
+    (``ssm_common.jit``, about 0.5 s) before the first point is timed."""
     import ssm_sweep.point  # noqa: F401
-    from ssm_vehicle_sim.core import step_kernel
-    step_kernel.warm_up()
+    from ssm_bringup import headless
+    headless.load_compiled()
 
 
 def describe(client, cluster) -> EngineInfo:

@@ -25,7 +25,7 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
-from ssm_common import graph_guard, named_values, odom_cdr, qos, raw_cdr, spin
+from ssm_common import graph_guard, jit, named_values, odom_cdr, qos, raw_cdr, spin
 from ssm_common.topics import JOINT_STATE_NAMES
 from ssm_common.params import ParameterError
 from ssm_common.ros_params import declare_params, watch_params
@@ -96,6 +96,9 @@ class VehicleSimNode(Node):
 
     def __init__(self, context, stop: spin.StopFlag, **node_kwargs) -> None:
         super().__init__('vehicle_sim', context=context, **node_kwargs)
+        # the hot loop compiled only with SSM_JIT=1: a run of a few laps pays more for numba's
+        # start-up than it saves (ssm_common.jit)
+        jit.activate(default=False)
         self.stop = stop
         self.params: VehicleSimParams = declare_params(self, VehicleSimParams)
         p = self.params

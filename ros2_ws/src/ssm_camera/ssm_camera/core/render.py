@@ -134,7 +134,7 @@ class Renderer:
         """
         overlap = self.overlap(x, y, theta, arm_angle)
         if not self.effects.active:
-            if render_kernels.COMPILED:
+            if render_kernels.use_kernels():
                 frame = np.empty(overlap.size, np.uint8)
                 render_kernels.grey_levels(overlap, self._slope, self._grey_offset, frame)
                 return frame.reshape(self.shape)
@@ -169,7 +169,7 @@ class Renderer:
         m = np.array([[c, -s, tx], [s, c, ty]])
         cv2.transform(self._body, m, self._pts)
         px, py = self._px, self._py
-        if render_kernels.COMPILED:   # the numpy passes below, fused (render_kernels)
+        if render_kernels.use_kernels():   # the numpy passes below, fused (render_kernels)
             ax = self._tmp
             render_kernels.segment_offsets(self._pts, self._half_len, ax, self._py_flat)
         else:
@@ -220,7 +220,7 @@ class Renderer:
     def _clip_overlap(self, dist: np.ndarray) -> np.ndarray:
         """``clip(t/2 + w/2 - |d|, 0, cap)`` [m] per pixel into the overlap buffer."""
         ov = self._overlap
-        if render_kernels.COMPILED:
+        if render_kernels.use_kernels():
             render_kernels.footprint_overlap(dist, self._reach, self._cap, ov)
             return ov
         np.subtract(self._reach, dist, out=ov)

@@ -7,8 +7,8 @@ headless loop. The three functions here do the same element operations, in the s
 and in float32 as numpy does them (every scalar is a float32 too), in one loop each; OpenCV
 keeps the passes it does itself (``cv2.transform``, ``cv2.magnitude``, ``cv2.absdiff``,
 ``cv2.remap``). Frames are byte-identical to the numpy passes'
-(tests/unit/camera/test_render_kernels.py on random poses and courses); without numba
-(:mod:`ssm_common.jit`) these loops run interpreted and the renderer uses numpy instead.
+(tests/unit/camera/test_render_kernels.py on random poses and courses); where compiling is
+off (:mod:`ssm_common.jit`) the renderer uses the numpy passes.
 
 The numpy semantics kept: ``np.maximum(a, b)`` is ``a if a > b or a is NaN else b`` and
 ``np.minimum(a, b)`` is ``a if a < b or a is NaN else b`` (so ``maximum(-0.0, 0.0)`` is
@@ -73,17 +73,20 @@ def grey_levels(overlap: np.ndarray, slope: np.ndarray, offset: np.float32,
         frame[i] = np.uint8(overlap[i] * slope[i] + offset)
 
 
-segment_offsets = jit.compile_scalar(segment_offsets)
-footprint_overlap = jit.compile_scalar(footprint_overlap)
-grey_levels = jit.compile_scalar(grey_levels)
-COMPILED = jit.enabled()
-"""Whether the loops above are machine code (else the renderer keeps its numpy passes)."""
+jit.register(__name__, segment_offsets=segment_offsets, footprint_overlap=footprint_overlap,
+             grey_levels=grey_levels)
+
+
+def use_kernels() -> bool:
+    """Whether the loops above are machine code (``ssm_common.jit.activate``); else the
+    renderer keeps its numpy passes, which are faster than these loops interpreted."""
+    return jit.active()
 
 
 def warm_up() -> None:
     """Load (or compile) the three loops now, with the argument types the renderer passes
     (a few ms once per process after numba's own start; a no-op without numba)."""
-    if not COMPILED:
+    if not jit.active():
         return
     f = np.zeros(1, np.float32)
     segment_offsets(np.zeros((1, 1, 2), np.float32), np.float32(0.0), f, f.copy())

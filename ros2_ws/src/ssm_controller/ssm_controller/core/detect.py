@@ -150,7 +150,8 @@ class TapeDetector:
         level = float(floor_mean[0, 0]) + d.noise_margin * float(floor_std[0, 0])
         floor = min(255, int(math.ceil(level)))
         n_rows = band.shape[0]
-        if stripe_kernel.COMPILED:    # the numpy path below in one pass, the same numbers
+        fused = stripe_kernel.use_kernel()
+        if fused:    # the numpy path below in one pass, the same numbers
             n, cut, m0, m1, m2, m3, m4, r0, r1, r2 = stripe_kernel.stripe_moments(
                 band, mask, floor, d.min_stripe_px, d.max_stripe_px, self._vpow)
             moments = [[m0, m1, m2, m3, m4], [r0, r1, r2]]
@@ -161,7 +162,7 @@ class TapeDetector:
             cut = int(np.count_nonzero(stripe & ((mask[:, 0] | mask[:, -1]) > 0)))
         if n < d.fit_order + 1 or n < d.min_quality * n_rows:
             return Detection(False, _NAN, _NAN, _NAN, 0.0, n, float(thr), contrast)
-        if not stripe_kernel.COMPILED:
+        if not fused:
             weights = cv2.LUT(band, self._floor_lut(floor))       # float32
             sums = weights @ self._cols                           # per row: [sum w, sum w*u]
             sums *= stripe[:, None]

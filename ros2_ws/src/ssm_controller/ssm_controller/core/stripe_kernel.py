@@ -17,7 +17,7 @@ adds them without rounding, in any order. With another cy the two paths may diff
 last bit; the detector is deterministic either way.
 (tests/unit/controller/test_stripe_kernel.py compares the two on rendered and random bands.)
 
-Without numba the detector keeps its numpy path.
+Where compiling is off (:mod:`ssm_common.jit`) the detector keeps its numpy path.
 """
 from __future__ import annotations
 
@@ -74,13 +74,17 @@ def stripe_moments(band: np.ndarray, mask: np.ndarray, level: int, min_px: int, 
     return n, cut, m0, m1, m2, m3, m4, r0, r1, r2
 
 
-stripe_moments = jit.compile_scalar(stripe_moments)
-COMPILED = jit.enabled()
-"""Whether :func:`stripe_moments` is machine code (else the detector keeps numpy)."""
+jit.register(__name__, stripe_moments=stripe_moments)
+
+
+def use_kernel() -> bool:
+    """Whether :func:`stripe_moments` is machine code (``ssm_common.jit.activate``); else the
+    detector keeps its numpy path, faster than this loop interpreted."""
+    return jit.active()
 
 
 def warm_up() -> None:
     """Load (or compile) the loop now with the detector's argument types (no-op without numba)."""
-    if COMPILED:
+    if jit.active():
         b = np.zeros((1, 2), np.uint8)
         stripe_moments(b, b.copy(), 0, 0, 1, np.zeros((1, 5), np.float64))

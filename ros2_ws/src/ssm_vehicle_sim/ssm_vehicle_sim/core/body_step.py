@@ -55,8 +55,8 @@ class BodyStepper:
         friction: the plant's friction state machine, for :meth:`substep` (its case table
             is read once: the coefficients of each case become :data:`Gains`).
         rear_load: W_r [N], the factor of mu_k in the kinetic friction D_r = mu_k W_r.
-        compiled: run the compiled kernel (:mod:`~ssm_common.jit`; the same
-            results, bit for bit); False: its interpreted source.
+        compiled: run the compiled kernel once :func:`ssm_common.jit.activate` has made it
+            (the same results, bit for bit); False: its interpreted source.
     """
 
     def __init__(self, dynamics: VehicleDynamics, friction: FrictionModel | None = None,
@@ -85,7 +85,7 @@ class BodyStepper:
              d.rear_rolling) + _curve(d.front_tyre) + _curve(d.rear_tyre)
             + (dt.duty, dt.stall_force, dt.rpm_per_speed, dt.no_load_speed, dt.brake_force,
                dt.brake_eps2)))
-        if compiled:
+        if compiled and jit.active():
             # load (or compile) the machine code now, at start-up, not in the first step
             self._kernel((0.0,) * 6, 1.0, 0.0, 1.0, 0.0, 0.0, 1e-4, 0, True, GRIP, 0, True,
                          1.0, 1, 0.0, 0.0, self._gains, self._constants)
@@ -153,7 +153,7 @@ def rk4_substep(state: State, cd: float, sd: float, fd: float, gd: float, drive:
     follows :func:`~ssm_vehicle_sim.core.friction.next_case` from ``case`` (begun at
     ``case_start_ns`` [ns]) on the rear slip and grip force of the first stage; else ``case``
     holds. ``constants``: :attr:`BodyStepper._constants`. Scalars only, compiled by
-    :func:`~ssm_common.jit.compile_scalar` (:data:`_compiled`).
+    :func:`ssm_common.jit.activate` (:data:`_compiled`).
     """
     (m, inertia, lf, lr, eps, feps2, front_rolling, rear_rolling,
      f4, f3, f2, f1, f_max, f_sat, r4, r3, r2, r1, r_max, r_sat,
@@ -259,7 +259,7 @@ def _case_gains(gains: tuple[float, ...], case: int) -> tuple[float, float, floa
     return gains[6], gains[7], gains[8]
 
 
-_next_case = jit.compile_scalar(next_case)
-_case_gains = jit.compile_scalar(_case_gains)
-_compiled = jit.compile_scalar(rk4_substep)
-"""The kernel :class:`BodyStepper` calls (``rk4_substep`` compiled, or itself without numba)."""
+_next_case = next_case
+_compiled = rk4_substep
+"""The kernel :class:`BodyStepper` calls: ``rk4_substep``, compiled once ``jit.activate`` ran."""
+jit.register(__name__, _next_case=next_case, _case_gains=_case_gains, _compiled=rk4_substep)

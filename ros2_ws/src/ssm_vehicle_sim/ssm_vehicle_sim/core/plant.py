@@ -143,7 +143,7 @@ class Plant:
         # the paper model steps 1 ms per call of compiled code (core.step_kernel)
         self._fused = fused and self.physical is None
         self._kernel = step_kernel.compiled_plant_step
-        if self._fused and jit.enabled():
+        if self._fused and jit.active():
             step_kernel.warm_up()
         self._transitions = np.zeros((max(self.substeps, 1), 3), dtype=np.int64)
         self._paper_limits = PaperLimits(params, self.friction)

@@ -27,7 +27,7 @@ import math
 import numpy as np
 
 from ssm_common import jit
-from ssm_vehicle_sim.core.body_step import _compiled as _rk4_substep
+from ssm_vehicle_sim.core import body_step
 from ssm_vehicle_sim.core.dynamics import State
 from ssm_vehicle_sim.core.friction import GRIP
 
@@ -56,6 +56,9 @@ def _advance(angle: float, target: float, decay: float, max_step: float, max_ang
 def _clamp(value: float, limit: float) -> float:
     """``LaggedServo._clamp``."""
     return limit if value > limit else -limit if value < -limit else value
+
+
+_rk4_substep = body_step.rk4_substep
 
 
 def plant_step(state: State, substeps: int, t0_ns: int, substep_ns: int, h: float,
@@ -118,7 +121,7 @@ def warm_up() -> None:
                         (0.0,) * 9, (1.0,) * 26, np.zeros((1, 3), dtype=np.int64))
 
 
-_advance = jit.compile_scalar(_advance)
-_clamp = jit.compile_scalar(_clamp)
-compiled_plant_step = jit.compile_scalar(plant_step)
-""":func:`plant_step` compiled (itself without numba)."""
+compiled_plant_step = plant_step
+""":func:`plant_step`, compiled once ``ssm_common.jit.activate`` ran."""
+jit.register(__name__, _rk4_substep=body_step.rk4_substep, _advance=_advance, _clamp=_clamp,
+             compiled_plant_step=plant_step)
