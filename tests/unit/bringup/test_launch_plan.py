@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import pytest
 
-from ssm_bringup import launcher
+from ssm_bringup import launcher, run_report
 
 
 def _refusal(argv: list[str]) -> str:
@@ -37,17 +37,17 @@ def _stats(mode='realtime', steps=3000, behind=0, late=0, lag=1.0):
 
 
 def test_a_realtime_run_that_fell_behind_is_flagged_with_its_figures():
-    msg = launcher.realtime_warning(_stats(behind=2409, late=2972, lag=243.4))
+    msg = run_report.realtime_warning(_stats(behind=2409, late=2972, lag=243.4))
     assert msg.startswith('warning: realtime run fell behind the wall clock: 2409 of 3000 steps')
     assert '(80.3 %), 2972 late commands, worst lag 243.4 ms' in msg and 'lockstep' in msg
-    assert launcher.realtime_warning(_stats(behind=30)) is None  # 1 %: within the target
-    assert launcher.realtime_warning(_stats(behind=31)) is not None
-    assert launcher.realtime_warning(_stats(mode='lockstep', behind=2000)) is None
-    assert launcher.realtime_warning(None) is None  # no stats line (plant failed early)
+    assert run_report.realtime_warning(_stats(behind=30)) is None  # 1 %: within the target
+    assert run_report.realtime_warning(_stats(behind=31)) is not None
+    assert run_report.realtime_warning(_stats(mode='lockstep', behind=2000)) is None
+    assert run_report.realtime_warning(None) is None  # no stats line (plant failed early)
 
 
 def test_progress_to_a_log_file_is_a_plain_line_every_5_s(capsys):
-    p = launcher.Progress(quiet=False, domain=0)
+    p = run_report.Progress(quiet=False, domain=0)
     assert not p.tty  # pytest's captured stderr is no terminal
     p._node = object()  # noqa: SLF001 - no ROS here: feed the status by hand
     p._ex = type('Ex', (), {'spin_once': lambda self, timeout_sec: None})()  # noqa: SLF001
