@@ -100,7 +100,9 @@ class HeadlessLoop:
 
     def __init__(self, resolved: dict[str, Any], keep_odom: bool = True,
                  keep_poses: bool = False) -> None:
-        load_compiled()   # the hot loops as machine code (SSM_JIT=0: interpreted)
+        # the hot loops as machine code (SSM_JIT=0: interpreted); the plant, renderer and
+        # detector built below load it
+        jit.activate(default=True)
         vp = resolved[graph_desc.PLANT]
         cp, kp, mp = resolved['camera'], resolved['controller'], resolved['mocap']
         self.vp = vp

@@ -21,6 +21,28 @@ from ssm_vehicle_sim.core.actuator_params import (ArmServoParams, FrontSteerServ
                                                    SteerServoParams)
 
 
+def clamp(value: float, limit: float) -> float:
+    """``value`` limited to ``[-limit, limit]``."""
+    return limit if value > limit else -limit if value < -limit else value
+
+
+def lagged_step(angle: float, target: float, decay: float, max_step: float, max_angle: float,
+                dt: float) -> tuple[float, float]:
+    """One substep of a servo (module docstring): ``(new angle [rad], rate [rad/s])``.
+
+    Plain scalars, so that the compiled plant step (``core.step_kernel``) runs this very
+    function; :meth:`LaggedServo.advance` is its interpreted caller."""
+    lagged = target + (angle - target) * decay
+    step = lagged - angle
+    if step > max_step:
+        step = max_step
+    elif step < -max_step:
+        step = -max_step
+    new = angle + step
+    new = max_angle if new > max_angle else -max_angle if new < -max_angle else new
+    return new, (new - angle) / dt
+
+
 class LaggedServo:
     """Position servo: first-order lag, rate limit, angle limit.
 
@@ -48,8 +70,7 @@ class LaggedServo:
         self.rate = 0.0
 
     def _clamp(self, value: float) -> float:
-        m = self.max_angle
-        return m if value > m else -m if value < -m else value
+        return clamp(value, self.max_angle)
 
     def packed(self) -> tuple[float, float, float, float, float, float]:
         """``(angle, target, decay, max step, max angle, dt)``: ``step_kernel.Servo``."""
@@ -61,20 +82,9 @@ class LaggedServo:
 
     def advance(self) -> float:
         """Move over one substep; return the new angle [rad]."""
-        old, target = self.angle, self.target
-        lagged = target + (old - target) * self.decay
-        step = lagged - old
-        ms = self.max_step
-        if step > ms:
-            step = ms
-        elif step < -ms:
-            step = -ms
-        angle = old + step
-        m = self.max_angle                  # _clamp, inlined (this runs every substep)
-        angle = m if angle > m else -m if angle < -m else angle
-        self.angle = angle
-        self.rate = (angle - old) / self.dt
-        return angle
+        self.angle, self.rate = lagged_step(self.angle, self.target, self.decay, self.max_step,
+                                            self.max_angle, self.dt)
+        return self.angle
 
 
 class DeadTimeLine:

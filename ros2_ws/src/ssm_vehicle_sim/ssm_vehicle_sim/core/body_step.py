@@ -85,10 +85,6 @@ class BodyStepper:
              d.rear_rolling) + _curve(d.front_tyre) + _curve(d.rear_tyre)
             + (dt.duty, dt.stall_force, dt.rpm_per_speed, dt.no_load_speed, dt.brake_force,
                dt.brake_eps2)))
-        if compiled and jit.active():
-            # load (or compile) the machine code now, at start-up, not in the first step
-            self._kernel((0.0,) * 6, 1.0, 0.0, 1.0, 0.0, 0.0, 1e-4, 0, True, GRIP, 0, True,
-                         1.0, 1, 0.0, 0.0, self._gains, self._constants)
 
     def step(self, state: State, steer_cos: float, steer_sin: float, drive: float, mu_s: float,
              mu_f: float, kinetic_force: float, h: float, front_cos: float = 1.0,

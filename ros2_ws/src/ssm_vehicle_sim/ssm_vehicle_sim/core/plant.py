@@ -188,10 +188,19 @@ class Plant:
             if self.front_active:
                 self.front_steering.command(t0, cmd.front_target)
             self.front_target = cmd.front_target
+        state = self._fused_step(t0) if self._fused else None
+        if state is None:
+            state = self._substep_loop(t0)
+        self.state = state
+        self._k += 1
+        self._output = None
+        self._check(state)
+
+    def _substep_loop(self, t0: int) -> State:
+        """The state after step ``k``, substep by substep in Python (the physical tyre model,
+        ``fused=False``, and the rare step where a dead-time line releases two targets)."""
         arm, steering, substep = self.arm, self.steering, self.body.substep
         drive, dt, substep_ns, state = self.drive, self.dt, self.substep_ns, self.state
-        if self._fused and self._fused_step(t0):
-            return
         cos, sin = math.cos, math.sin
         if self.front_active:
             front = self.front_steering
@@ -213,20 +222,18 @@ class Plant:
                 # it: bit for bit rk4_step(lambda y: dynamics.derivative(y, self.inputs()),
                 # state, dt)
                 state = substep(state, cos(delta), sin(delta), drive, t, dt)
-        self.state = state
-        self._k += 1
-        self._output = None
-        self._check(state)
+        return state
 
-    def _fused_step(self, t0: int) -> bool:
-        """Step ``k`` of the paper model in one call of ``step_kernel.plant_step``; False
-        (nothing done) when a dead-time line would release two targets within the step."""
+    def _fused_step(self, t0: int) -> State | None:
+        """The state after step ``k`` of the paper model, in one call of
+        ``step_kernel.plant_step``; None (nothing done) when a dead-time line would release
+        two targets within the step."""
         end = t0 + STEP_NS
         rear = self.steering.line.window(t0, end, NO_DUE)
         front = (self.front_steering.line.window(t0, end, NO_DUE) if self.front_active
                  else (0.0, NO_DUE, 0.0))
         if rear is None or front is None:
-            return False
+            return None
         f, body = self.friction, self.body
         rs, fs, arm = self.steering.servo, self.front_steering.servo, self.arm.servo
         drive = self.drive if type(self.drive) is float else float(self.drive)
@@ -243,11 +250,7 @@ class Plant:
             self.front_steering.line.value_at(last)
         for t, _, to_case in self._transitions[:n].tolist():
             f._enter(to_case, t)
-        self.state = state
-        self._k += 1
-        self._output = None
-        self._check(state)
-        return True
+        return state
 
     def _check(self, state: State) -> None:
         x, y, th, vx, vy, w = state

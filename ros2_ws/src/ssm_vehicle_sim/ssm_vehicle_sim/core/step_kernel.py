@@ -28,8 +28,8 @@ import numpy as np
 
 from ssm_common import jit
 from ssm_vehicle_sim.core import body_step
+from ssm_vehicle_sim.core.actuators import clamp, lagged_step
 from ssm_vehicle_sim.core.dynamics import State
-from ssm_vehicle_sim.core.friction import GRIP
 
 NO_DUE = 2 ** 62
 """Due time [ns] that marks "no entry of a dead-time line is due within this step"."""
@@ -39,25 +39,7 @@ Servo = tuple[float, float, float, float, float, float]
 :class:`~ssm_vehicle_sim.core.actuators.LaggedServo` (decay = exp(-dt / tau))."""
 
 
-def _advance(angle: float, target: float, decay: float, max_step: float, max_angle: float,
-             dt: float) -> tuple[float, float]:
-    """``LaggedServo.advance``: ``(new angle [rad], rate [rad/s])``."""
-    lagged = target + (angle - target) * decay
-    step = lagged - angle
-    if step > max_step:
-        step = max_step
-    elif step < -max_step:
-        step = -max_step
-    new = angle + step
-    new = max_angle if new > max_angle else -max_angle if new < -max_angle else new
-    return new, (new - angle) / dt
-
-
-def _clamp(value: float, limit: float) -> float:
-    """``LaggedServo._clamp``."""
-    return limit if value > limit else -limit if value < -limit else value
-
-
+_advance, _clamp = lagged_step, clamp   # the servos' own arithmetic (core.actuators)
 _rk4_substep = body_step.rk4_substep
 
 
@@ -77,7 +59,8 @@ def plant_step(state: State, substeps: int, t0_ns: int, substep_ns: int, h: floa
     ``rear_now`` is the rear line's value at ``t0_ns``; ``rear_next`` becomes due at
     ``rear_due`` [ns] (:data:`NO_DUE`: none in this step); the same for the front line, which
     is not stepped unless ``front_active``. Servo targets are clamped to the angle limit as
-    ``LaggedServo.set_target`` does; the arm's target is its own (no dead time).
+    ``LaggedServo.set_target`` does, and move as ``LaggedServo.advance`` (``lagged_step``);
+    the arm's target is its own (no dead time).
     """
     r_angle, r_target, r_decay, r_step, r_max, r_dt = rear
     f_angle, f_target, f_decay, f_step, f_max, f_dt = front
@@ -114,8 +97,6 @@ def warm_up() -> None:
     argument types ``Plant`` and ``BodyStepper`` pass, so that start-up and not the first
     step pays for it (about 0.3 s once per process; a no-op without numba)."""
     servo = (0.0, 0.0, 0.0, 0.01, 0.6, 1e-4)
-    _rk4_substep((0.0,) * 6, 1.0, 0.0, 1.0, 0.0, 0.0, 1e-4, 0, True, GRIP, 0, True, 1.0, 1,
-                 0.0, 0.0, (0.0,) * 9, (1.0,) * 26)   # BodyStepper's own calls
     compiled_plant_step((0.0,) * 6, 1, 0, 100_000, 1e-4, 0.0, servo, 0.0, NO_DUE, 0.0, False,
                         servo, 0.0, NO_DUE, 0.0, servo, 1, 0, True, 1.0, 1, 0.0, 0.0,
                         (0.0,) * 9, (1.0,) * 26, np.zeros((1, 3), dtype=np.int64))
@@ -123,5 +104,5 @@ def warm_up() -> None:
 
 compiled_plant_step = plant_step
 """:func:`plant_step`, compiled once ``ssm_common.jit.activate`` ran."""
-jit.register(__name__, _rk4_substep=body_step.rk4_substep, _advance=_advance, _clamp=_clamp,
+jit.register(__name__, _rk4_substep=body_step.rk4_substep, _advance=lagged_step, _clamp=clamp,
              compiled_plant_step=plant_step)
