@@ -54,7 +54,9 @@ def wait_for_file_growth(path: Path, min_bytes: int, timeout: float = 120.0) -> 
 
 
 def node_pid(out: Path, executable: str) -> int:
-    """PID of the node process ``executable`` started for the run in ``out``."""
+    """PID of the process that runs node ``executable`` for the run in ``out``: the node's
+    own, or the ``ssm_bringup.compose`` process that hosts it (the recorder is in the
+    plant's unless the run has ``--recorder-process own``)."""
     marker = str(out / 'launch_overrides.yaml')
     for entry in Path('/proc').iterdir():
         if not entry.name.isdigit():
@@ -64,7 +66,11 @@ def node_pid(out: Path, executable: str) -> int:
         except OSError:
             continue
         text = [a.decode(errors='replace') for a in argv]
-        if marker in text and any(a.endswith('/' + executable) for a in text[:2]):
+        if marker not in text:
+            continue
+        hosted = 'ssm_bringup.compose' in text and '--nodes' in text and \
+            executable in text[text.index('--nodes') + 1].split(',')
+        if hosted or any(a.endswith('/' + executable) for a in text[:2]):
             return int(entry.name)
     raise LookupError(f'no process {executable} for {out}')
 

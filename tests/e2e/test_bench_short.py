@@ -16,8 +16,8 @@ pytestmark = pytest.mark.e2e
 
 FIGURES = {
     'lockstep': ('rtf', 'wall_s', 'launcher_wall_s', 'frames_missing', 'messages_missing', 'cpu_per_sim_s',
-                 'cpu_s.total', 'cpu_s.vehicle_sim', 'cpu_s.camera', 'cpu_s.controller',
-                 'cpu_s.mocap', 'cpu_s.recorder'),
+                 'cpu_s.total', 'cpu_s.vehicle_sim+recorder', 'cpu_s.camera', 'cpu_s.controller',
+                 'cpu_s.mocap'),
     'compose': ('rtf', 'wall_s', 'frames_missing', 'messages_missing', 'cpu_s.graph', 'cpu_per_sim_s'),
     'realtime': ('camera_rate_hz', 'late_frames', 'lost_frames', 'worst_lag_ms',
                  'share_steps_over_2ms_pct', 'cpu_s.total'),
@@ -28,7 +28,9 @@ FIGURES = {
               'cpu_us_per_step.camera', 'cpu_us_per_step.controller', 'cpu_us_per_step.mocap',
               'cpu_us_per_step.recorder'),
     'record': ('rtf_record', 'rtf_no_record', 'rtf_ratio', 'cpu_per_sim_s_record',
-               'cpu_per_sim_s_no_record', 'recorder_cpu_per_sim_s', 'bag_mb_per_sim_s'),
+               'cpu_per_sim_s_no_record', 'recorder_cpu_per_sim_s', 'rtf_record_own',
+               'rtf_ratio_own', 'cpu_per_sim_s_record_own', 'recorder_cpu_per_sim_s_own',
+               'bag_mb_per_sim_s'),
     'analysis': ('wall_s', 'cpu_s', 'wall_per_sim_s', 'data_cpu_s', 'load_cpu_s',
                  'read_floor_cpu_s'),
     'e2e': ('e2e_wall_s', 'stepping_wall_s', 'graph_wall_s', 'startup_and_stop_s',

@@ -1,6 +1,8 @@
 """End to end, issue 7 "Determinism": two lockstep runs with the same seed give
 byte-identical serialized messages on every topic; another seed gives other mocap noise;
-the one-process graph (``--compose``) records the same bytes as the five processes.
+the one-process graph (``--compose``) records the same bytes as the five processes, and so
+does a recorder in a process of its own (``--recorder-process own``, every topic from DDS)
+against the default recorder in the plant's process (five topics handed over by the plant).
 
 Compares, per topic, the sequence of (log time, raw CDR bytes) read straight from the MCAP
 files, so any difference in any field of any message (or in order or count) fails.
@@ -27,10 +29,9 @@ UNSTAMPED = ('/ssm/controller/state',)
 RCLPY_SERIALISED = ('/ssm/camera/camera_info', '/ssm/controller/state')
 
 
-def _record(out, seed: int, compose: bool = False) -> dict[str, list[tuple[int, bytes]]]:
+def _record(out, seed: int, *flags: str) -> dict[str, list[tuple[int, bytes]]]:
     res = run_launcher(['--scenario', 'high_speed', '--duration', SIM_S, '--seed', str(seed),
-                        '--no-analysis', '--out', str(out)] + (['--compose'] if compose else []),
-                       timeout=240)
+                        '--no-analysis', '--out', str(out), *flags], timeout=240)
     assert res.returncode == 0, res.stderr[-3000:]
     topics: dict[str, list[tuple[int, bytes]]] = {}
     with find_mcap(out / 'bag').open('rb') as f:
@@ -51,7 +52,8 @@ def _canonical(data: bytes, typename: str) -> bytes:
 def runs(tmp_path_factory):
     root = tmp_path_factory.mktemp('determinism')
     runs = {name: _record(root / name, seed) for name, seed in (('a', 11), ('b', 11), ('c', 12))}
-    runs['compose'] = _record(root / 'compose', 11, compose=True)
+    runs['compose'] = _record(root / 'compose', 11, '--compose')
+    runs['own'] = _record(root / 'own', 11, '--recorder-process', 'own')
     return runs
 
 
@@ -83,6 +85,16 @@ def test_compose_records_the_same_bytes_as_the_five_processes(runs):
     for topic in ('/clock', '/ssm/vehicle/odom', '/ssm/camera/image_raw', '/ssm/controller/command'):
         assert len(c[topic]) == 1500, (topic, len(c[topic]))
     assert not _differing(a, c), _differing(a, c)
+
+
+def test_a_recorder_of_its_own_records_the_same_bytes_as_the_one_beside_the_plant(runs):
+    """The messages the plant hands over (its outputs, the commands it receives) are the
+    bytes DDS delivers: complete and byte-identical on every topic."""
+    a, own = runs['a'], runs['own']
+    assert sorted(own) == sorted(a)
+    for topic in ('/clock', '/ssm/vehicle/tyre_state', '/ssm/controller/command'):
+        assert len(a[topic]) == len(own[topic]) == 1500, (topic, len(a[topic]), len(own[topic]))
+    assert not _differing(a, own), _differing(a, own)
 
 
 def test_same_seed_gives_byte_identical_messages_on_every_topic(runs):

@@ -1,10 +1,12 @@
 """End to end, issue 7 "Hard kill" and "Shared memory": one real recording whose recorder is
-SIGKILLed at full rate.
+SIGKILLed at full rate, in each of its hostings: in the plant's process (the default; the
+plant dies with it) and in a process of its own (``--recorder-process own``).
 
-* the launcher stops the rest and exits 1 naming the recorder;
+* the launcher stops the rest and exits 1 naming the recorder (and its host);
 * the analysis refuses the damaged bag at once with a named error and the repair command;
 * ``scripts/bag repair`` makes it readable and reports what was lost, which is at most the
-  last second of data (the plant's own log says where it stopped);
+  last second of data (the plant's own log says where it stopped; when it died with the
+  recorder, the mocap's count of samples says how far the run got);
 * no stale Fast DDS segment (one whose lock nobody holds) is left in /dev/shm by the run.
 """
 from __future__ import annotations
@@ -68,10 +70,17 @@ def _stale(names) -> list[str]:
     return sorted(n for n in names if n in now and now[n] not in locked)
 
 
-@pytest.fixture(scope='module')
-def killed_run(tmp_path_factory):
-    out = tmp_path_factory.mktemp('hardkill') / 'run'
-    proc = start_launcher(['--scenario', 'high_speed', '--duration', '120', '--out', str(out)])
+#: the run's processes by hosting: the recorder with the plant, or a process of its own
+HOSTINGS = {'plant': ('--recorder-process', 'plant'), 'own': ('--recorder-process', 'own')}
+#: how the launcher names the process it saw die
+DEAD = {'plant': 'vehicle_sim (with recorder)', 'own': 'recorder'}
+
+
+@pytest.fixture(scope='module', params=sorted(HOSTINGS))
+def killed_run(tmp_path_factory, request):
+    out = tmp_path_factory.mktemp(f'hardkill-{request.param}') / 'run'
+    proc = start_launcher(['--scenario', 'high_speed', '--duration', '120', '--out', str(out),
+                           *HOSTINGS[request.param]])
     try:
         mcap = out / 'bag' / 'bag_0.mcap'
         wait_for_file_growth(mcap, 4_000_000)
@@ -87,12 +96,13 @@ def killed_run(tmp_path_factory):
     finally:
         ensure_stopped(proc)
     return {'out': out, 'code': proc.returncode, 'stderr': stderr, 'took': took,
-            'created': created, 'stale': _stale(created)}
+            'created': created, 'stale': _stale(created), 'hosting': request.param}
 
 
 def test_recorder_sigkill_makes_the_launcher_exit_1_naming_it(killed_run):
     assert killed_run['code'] == 1, killed_run['stderr']
-    assert f'node recorder ended with exit code {-signal.SIGKILL}' in killed_run['stderr']
+    dead = DEAD[killed_run['hosting']]
+    assert f'node {dead} ended with exit code {-signal.SIGKILL}' in killed_run['stderr']
     assert killed_run['took'] < STOP_LIMIT_S, killed_run['took']  # budget + margin (graph_runner)
 
 
@@ -168,10 +178,24 @@ def test_repair_recovers_all_but_the_last_second_and_reports_the_loss(killed_run
             # cut a topic may be a pass (5 ms: 5 steps) past the last /clock, never more
             assert r['count'] - r['expected'] <= 5, (topic, r)
 
-    # the plant's log says where the run was when the launcher stopped it
+    # the plant's log says where the run was when the launcher stopped it; a plant that died
+    # with the recorder says nothing, and the mocap's count of samples (240 Hz from t = 0,
+    # within the follower window of the plant's step) says it instead
     plant_log = (out / 'logs' / 'vehicle_sim.log').read_text()
     m = re.search(r'stopped at t = ([0-9.]+) s', plant_log)
-    if m is None:
+    if killed_run['hosting'] == 'plant':
+        mocap_log = (out / 'logs' / 'mocap.log').read_text()
+        samples = re.search(r'\[mocap\]: (\d+) samples; lost', mocap_log)
+        assert samples, mocap_log[-2000:]
+        assert m is None, plant_log[-2000:]  # it was killed, it could not say
+        plant_end = (int(samples.group(1)) - 1) / 240.0
+        last_recovered = report['last_clock_ns'] / 1e9
+        lost_s = plant_end - last_recovered
+        print(f'recovered up to {last_recovered:.3f} s of the mocap\'s {plant_end:.3f} s: lost '
+              f'{lost_s:.3f} s of sim time, {report["lost_tail_bytes"]} B tail; '
+              f'{counts["/clock"]} steps kept')
+        assert -0.03 <= lost_s <= 1.0  # the mocap may trail the plant by its 25 ms window
+    elif m is None:
         # Seen once in about 20 runs, under load: the plant never got to handle the launcher's
         # SIGINT/SIGTERM after its peer's SIGKILL (stuck inside the middleware, see the
         # README's faults section) and the launcher SIGKILLed it within its stop budget. Then

@@ -33,9 +33,10 @@ ONE_KHZ = ('/clock', '/ssm/vehicle/odom', '/ssm/vehicle/joint_states', '/ssm/veh
 
 
 
-def _start_full_rate(out):
+def _start_full_rate(out, *extra):
     """A long lockstep run, returned once the bag is growing (the graph is at full rate)."""
-    proc = start_launcher(['--scenario', 'high_speed', '--duration', '120', '--out', str(out)])
+    proc = start_launcher(['--scenario', 'high_speed', '--duration', '120', '--out', str(out),
+                           *extra])
     try:
         wait_for_file_growth(next_bag_file(out), 2_000_000)
     except BaseException:
@@ -86,19 +87,30 @@ def test_signal_to_launcher_ends_run_within_5s_with_128_plus_signal(tmp_path, si
     print(f'launcher {signal.Signals(sig).name}: exit {code} after {took:.2f} s')
 
 
-@pytest.mark.parametrize('node,sig', [
-    ('vehicle_sim', signal.SIGINT), ('camera', signal.SIGTERM), ('controller', signal.SIGINT),
-    ('mocap', signal.SIGTERM), ('recorder', signal.SIGINT),
+#: the plant's process, which hosts the recorder unless the run has --recorder-process own
+HOST = 'vehicle_sim (with recorder)'
+
+
+@pytest.mark.parametrize('node,sig,hosting', [
+    ('vehicle_sim', signal.SIGINT, 'plant'), ('camera', signal.SIGTERM, 'plant'),
+    ('controller', signal.SIGINT, 'plant'), ('mocap', signal.SIGTERM, 'plant'),
+    ('recorder', signal.SIGINT, 'plant'), ('recorder', signal.SIGINT, 'own'),
+    ('vehicle_sim', signal.SIGTERM, 'own'),
 ], ids=lambda v: v if isinstance(v, str) else signal.Signals(v).name)
-def test_signal_to_one_node_ends_run_within_5s_naming_it(tmp_path, node, sig):
+def test_signal_to_one_node_ends_run_within_5s_naming_it(tmp_path, node, sig, hosting):
+    """The signal goes to the process that runs ``node``: with the default hosting the
+    recorder and the plant share one, which exits as the plant does (128 + n) and is named
+    with both; on its own the recorder exits 0 after closing the bag."""
     out = tmp_path / 'run'
-    proc = _start_full_rate(out)
+    proc = _start_full_rate(out, '--recorder-process', hosting)
     t0 = time.monotonic()
     os.kill(node_pid(out, node), sig)
     code, took, _, stderr = _wait(proc, t0)
     assert code == 1, stderr
-    node_code = 128 + sig if node == 'vehicle_sim' else 0
-    assert f'error: node {node} ended with exit code {node_code}' in stderr, stderr
+    with_plant = node == 'vehicle_sim' or hosting == 'plant' and node == 'recorder'
+    name = HOST if with_plant and hosting == 'plant' else node
+    node_code = 128 + sig if with_plant else 0
+    assert f'error: node {name} ended with exit code {node_code}' in stderr, stderr
     assert took < STOP_LIMIT_S, f'run took {took:.2f} s to end after the signal'
     _assert_complete_bag(out)
     codes = json.loads((out / 'run.json').read_text())['exit_codes']

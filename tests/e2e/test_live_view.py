@@ -1,6 +1,6 @@
 """``./scripts/run --foxglove PORT``: a WebSocket client sees every channel and decodes them.
 
-Both ways the launcher hosts the view: in the recorder's process, forwarding what the
+Both ways the launcher hosts the view: beside the recorder (in the plant's process), forwarding what the
 recorder takes (a recording run), and as a process of its own (``--no-record``).
 
 The client speaks the Foxglove WebSocket protocol with the ``websockets`` package: it reads
@@ -89,7 +89,8 @@ def test_live_view_advertises_and_forwards_every_topic(tmp_path, record):
     logs = tmp_path / 'run' / 'logs'
     if record:  # the view forwarded the recorder's messages, and the bag is complete
         assert not (logs / 'view.log').exists()
-        text = (logs / 'recorder.log').read_text()
+        assert not (logs / 'recorder.log').exists()  # the recorder is in the plant's process
+        text = (logs / 'vehicle_sim.log').read_text()
         tapped = [t for t in VIEW_TOPICS if t != '/ssm/vehicle/status']
         assert f'{len(VIEW_TOPICS)} channels, {len(tapped)} from the recorder' in text, text[-2000:]
         assert (tmp_path / 'run' / 'bag' / 'metadata.yaml').exists()

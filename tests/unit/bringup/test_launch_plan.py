@@ -147,3 +147,50 @@ def test_a_recording_run_hosts_the_view_in_the_recorders_process(tmp_path):
     own = live_view.own_process(view, tmp_path)
     assert own.name == 'view' and own.log_path == tmp_path / 'logs' / 'view.log'
     assert own.argv[-2:] == ['--params-file', str(view)]
+
+
+def _processes(tmp_path, argv: list[str]):
+    args = launcher.parse_args(argv + ['--duration', '1'])
+    plan = launcher.build_plan(args)
+    view = None
+    if args.foxglove is not None:
+        from ssm_bringup import live_view
+        view = live_view.params_file(args.foxglove, tmp_path)
+    return launcher.node_processes(plan, tmp_path / 's.yaml', tmp_path / 'o.yaml', tmp_path, view,
+                                   compose=args.compose, recorder_process=args.recorder_process)
+
+
+def _nodes_of(proc) -> list[str]:
+    return proc.argv[proc.argv.index('--nodes') + 1].split(',') if '--nodes' in proc.argv else []
+
+
+def test_a_recording_run_hosts_the_recorder_in_the_plants_process(tmp_path):
+    """Default: four processes, the plant's running vehicle_sim and recorder (both nodes'
+    parameter files, the plant's log), named with both; ``--recorder-process own``: five."""
+    procs = {p.name: p for p in _processes(tmp_path, [])}
+    assert sorted(procs) == ['camera', 'controller', 'mocap', 'vehicle_sim']
+    plant = procs['vehicle_sim']
+    assert _nodes_of(plant) == ['vehicle_sim', 'recorder']
+    assert plant.label == 'vehicle_sim (with recorder)'
+    assert plant.log_path == tmp_path / 'logs' / 'vehicle_sim.log'
+    files = [plant.argv[i + 1] for i, a in enumerate(plant.argv) if a == '--params-file']
+    assert any(f.endswith('/vehicle_sim.yaml') for f in files)
+    assert any(f.endswith('/recorder.yaml') for f in files), files
+    own = {p.name: p for p in _processes(tmp_path, ['--recorder-process', 'own'])}
+    assert sorted(own) == ['camera', 'controller', 'mocap', 'recorder', 'vehicle_sim']
+    assert not _nodes_of(own['vehicle_sim']) and own['vehicle_sim'].label == 'vehicle_sim'
+    # nothing to host without a recorder; --compose has every node in one process anyway
+    bare = {p.name: p for p in _processes(tmp_path, ['--no-record'])}
+    assert sorted(bare) == ['camera', 'controller', 'mocap', 'vehicle_sim']
+    assert not _nodes_of(bare['vehicle_sim'])
+    (one,) = _processes(tmp_path, ['--compose'])
+    assert _nodes_of(one) == ['vehicle_sim', 'camera', 'controller', 'mocap', 'recorder']
+
+
+def test_the_live_view_rides_with_the_recorder_wherever_it_runs(tmp_path):
+    procs = {p.name: p for p in _processes(tmp_path, ['--foxglove', '0'])}
+    assert 'view' not in procs and _nodes_of(procs['vehicle_sim']) == ['vehicle_sim', 'recorder', 'view']
+    own = {p.name: p for p in _processes(tmp_path, ['--foxglove', '0', '--recorder-process', 'own'])}
+    assert 'view' not in own and _nodes_of(own['recorder']) == ['recorder', 'view']
+    bare = {p.name: p for p in _processes(tmp_path, ['--foxglove', '0', '--no-record'])}
+    assert 'view' in bare and not _nodes_of(bare['vehicle_sim'])

@@ -283,7 +283,8 @@ def run(args) -> dict:
                 raw['floor'].append({'exit_code': 1, 'error': str(exc)})
             _log(f'floor {i + 1}/{args.repeat}: {raw["floor"][-1]}')
         if 'record' in sections:
-            f = pipeline.record_figures(out / f'record-{i}', args.duration, **launch)
+            f = pipeline.record_figures(out / f'record-{i}', args.duration, flip=bool(i % 2),
+                                        **launch)
             raw['record'].append({'exit_code': 0 if f else 1, **(f or {})})
             if f:
                 samples['record'].append(f)

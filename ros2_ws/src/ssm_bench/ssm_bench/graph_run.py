@@ -38,10 +38,11 @@ def _children(ppid: int) -> dict[int, str]:
             continue
         name = next((a.decode()[8:] for a in argv if a.startswith(b'__node:=')), None)
         if name is None and b'ssm_bringup.compose' in argv:
-            # ./scripts/run --compose: every node in one process ('graph'); --foxglove while
-            # recording: the recorder's process with the view ('recorder+view')
+            # ./scripts/run --compose: every node in one process ('graph'); recording, the
+            # plant's process with the recorder ('vehicle_sim+recorder', '+view' with
+            # --foxglove); --recorder-process own --foxglove: 'recorder+view'
             nodes = argv[argv.index(b'--nodes') + 1].decode().split(',') if b'--nodes' in argv else []
-            name = 'graph' if not nodes or 'vehicle_sim' in nodes else '+'.join(nodes)
+            name = 'graph' if not nodes or {'vehicle_sim', 'camera'} <= set(nodes) else '+'.join(nodes)
         if name:  # other children (fastdds shm clean, the analysis) are not nodes
             found[int(entry.name)] = name
     return found

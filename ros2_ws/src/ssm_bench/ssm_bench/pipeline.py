@@ -39,21 +39,32 @@ ANALYSED = ('/ssm/vehicle/odom', '/ssm/vehicle/joint_states', '/ssm/vehicle/tyre
 REPO = Path(__file__).resolve().parents[4]
 
 
-def record_figures(out: Path, duration: float, **launch) -> dict[str, float] | None:
-    """One repetition of ``record``: the graph with and without recording."""
-    rec = bench_graph.run_graph(out / 'record', duration, **launch)
-    bare = bench_graph.run_graph(out / 'no_record', duration,
-                                 **{**launch, 'extra': list(launch.get('extra') or []) +
-                                    ['--no-record']})
-    if rec['exit_code'] or bare['exit_code'] or not rec.get('rtf') or not bare.get('rtf'):
+def record_figures(out: Path, duration: float, flip: bool = False,
+                   **launch) -> dict[str, float] | None:
+    """One repetition of ``record``: the graph recording (the recorder in the plant's
+    process, the default), without recording, and recording with the recorder in a process
+    of its own (``--recorder-process own``), back to back: in that order, or the reverse
+    with ``flip`` (the bench alternates, so a host that slows down favours neither)."""
+    def run(name: str, *flags: str) -> dict:
+        return bench_graph.run_graph(out / name, duration, **{
+            **launch, 'extra': list(launch.get('extra') or []) + list(flags)})
+    plan = [('record',), ('no_record', '--no-record'), ('record_own', '--recorder-process', 'own')]
+    done = {p[0]: run(*p) for p in (plan[::-1] if flip else plan)}
+    rec, bare, own = done['record'], done['no_record'], done['record_own']
+    if any(r['exit_code'] or not r.get('rtf') for r in (rec, bare, own)):
         return None
-    a, b = bench_graph.graph_figures(rec), bench_graph.graph_figures(bare)
+    a, b, c = (bench_graph.graph_figures(r) for r in (rec, bare, own))
     mcap = next((out / 'record' / 'bag').glob('*.mcap'))
     sim_s = rec.get('sim_s') or duration
     return {'rtf_record': a['rtf'], 'rtf_no_record': b['rtf'], 'rtf_ratio': a['rtf'] / b['rtf'],
             'cpu_per_sim_s_record': a.get('cpu_per_sim_s'),
             'cpu_per_sim_s_no_record': b.get('cpu_per_sim_s'),
-            'recorder_cpu_per_sim_s': (a.get('cpu_s.recorder') or 0.0) / sim_s,
+            # the plant's process with the recorder against the plant alone
+            'recorder_cpu_per_sim_s': ((a.get('cpu_s.vehicle_sim+recorder') or 0.0)
+                                       - (b.get('cpu_s.vehicle_sim') or 0.0)) / sim_s,
+            'rtf_record_own': c['rtf'], 'rtf_ratio_own': c['rtf'] / b['rtf'],
+            'cpu_per_sim_s_record_own': c.get('cpu_per_sim_s'),
+            'recorder_cpu_per_sim_s_own': (c.get('cpu_s.recorder') or 0.0) / sim_s,
             'bag_mb_per_sim_s': mcap.stat().st_size / 1e6 / sim_s}
 
 

@@ -11,11 +11,14 @@ its own section of the parameter files); a failure of one ends them all. Exit co
 128 + n stopped by signal n (with the plant; without it a stop by signal is 0, as for the
 recorder alone).
 
-``view`` beside ``recorder`` (``./scripts/run --foxglove`` when it records, with or
-without ``--compose``) is the live view fed by the recorder's own subscriptions
-(``ssm_view.node``, ``tap``): one DDS reader per topic instead of two. The executor is
-``--executor``, else the recorder's ``executor`` parameter when the plant is not in the
-process (the recorder's process, with the view), else ``events``.
+``recorder`` beside ``vehicle_sim`` (``./scripts/run``'s default: ``--nodes
+vehicle_sim,recorder``, and in ``--compose``) records the plant's four 1 kHz outputs and the
+commands the plant receives from the plant's hands, not from DDS (``record_locally``).
+``view`` beside ``recorder`` (``./scripts/run --foxglove`` when it records) is the live view
+fed by the recorder's messages (``ssm_view.node``, ``tap``): one reader per topic instead of
+two. The executor is ``--executor``, else the plant's ``ros.executor`` parameter when the
+plant is in the process, else the recorder's ``executor`` (``--recorder-process own``: the
+recorder's process, with the view), else ``events``.
 """
 from __future__ import annotations
 
@@ -90,9 +93,37 @@ def _finish_pending(ex, nodes, idle_s: float = 0.3, limit_s: float = 2.0) -> Non
             seen, idle = now, time.monotonic()
 
 
-def _recorder_executor(nodes) -> str:
-    """The recorder's ``executor`` parameter (events without a recorder)."""
-    return next((n.params.executor for n in nodes if n.get_name() == 'recorder'), 'events')
+def record_locally(nodes) -> list[str]:
+    """The recorder takes what the plant has in hand from the plant itself, not from DDS.
+
+    With both in this process, each topic of ``ssm_vehicle_sim.node.LOCAL_TOPICS`` the
+    recorder records (the plant's four 1 kHz outputs and the command it receives) is handed
+    from the plant's callbacks to the recorder's (``hand_over``, ``take_locally``): no fifth
+    DDS reader of those streams, no second delivery of the command. Returns the topics.
+    """
+    plant = next((n for n in nodes if n.get_name() == 'vehicle_sim'), None)
+    recorder = next((n for n in nodes if n.get_name() == 'recorder'), None)
+    if plant is None or recorder is None:
+        return []
+    from ssm_vehicle_sim.node import LOCAL_TOPICS
+    taken = [t for t in LOCAL_TOPICS if t in recorder.recorded_topics()]
+    for topic in taken:
+        plant.hand_over(topic, recorder.take_locally(topic))
+    if taken:
+        recorder.get_logger().info(f'{len(taken)} topics from the plant in this process: '
+                                   + ', '.join(taken))
+    return taken
+
+
+def process_executor(nodes) -> str:
+    """The executor the nodes ask for: the plant's ``ros.executor`` (it paces the graph),
+    else the recorder's ``executor``, else events."""
+    by_name = {n.get_name(): n for n in nodes}
+    if 'vehicle_sim' in by_name:
+        return by_name['vehicle_sim'].params.ros.executor
+    if 'recorder' in by_name:
+        return by_name['recorder'].params.executor
+    return 'events'
 
 
 def run(names: list[str], ros_args: list[str], executor: str | None = None) -> int:
@@ -107,6 +138,7 @@ def run(names: list[str], ros_args: list[str], executor: str | None = None) -> i
         try:
             for name in sorted(names, key=BUILD_ORDER.index):
                 built.append(factories[name](context, stop, built))
+            record_locally(built)
         except BaseException:
             spin.close_nodes(built)  # the recorder closes its bag: nothing is left open
             for node in built:
@@ -116,7 +148,7 @@ def run(names: list[str], ros_args: list[str], executor: str | None = None) -> i
 
     with_plant = 'vehicle_sim' in names
     return spin.run_nodes(make_nodes, name='compose', args=['compose'] + ros_args,
-                          executor=executor or ('events' if with_plant else _recorder_executor),
+                          executor=executor or process_executor,
                           signal_exit=with_plant,
                           # without the plant the recorder's own drain finishes what was sent
                           on_signal_stop=_finish_pending if with_plant else None)
@@ -129,7 +161,8 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog='python -m ssm_bringup.compose', description=__doc__.splitlines()[0])
     ap.add_argument('--nodes', required=True, help='comma-separated node names')
     ap.add_argument('--executor', choices=spin.EXECUTORS + (spin.BATCH,),
-                    help='default: the recorder\'s executor parameter without the plant, else events')
+                    help='default: the plant\'s ros.executor parameter, without the plant the '
+                         'recorder\'s executor parameter, else events')
     args = ap.parse_args(own)
     return run([n for n in args.nodes.split(',') if n], ros_args, args.executor)
 

@@ -75,9 +75,16 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     ap.add_argument('--foxglove', nargs='?', type=int, const=8765, metavar='PORT',
                     help='also serve the topics to Foxglove on ws://127.0.0.1:PORT (default '
                          '8765; the view node of ssm_view, not a follower: it never holds the run '
-                         'back. Recording, it runs in the recorder\'s process on the recorder\'s '
-                         'subscriptions (log: OUT/logs/recorder.log); with --no-record it is a '
+                         'back. Recording, it runs beside the recorder on the recorder\'s '
+                         'messages (in the plant\'s process: OUT/logs/vehicle_sim.log, or with '
+                         '--recorder-process own OUT/logs/recorder.log); with --no-record it is a '
                          'process of its own (OUT/logs/view.log))')
+    ap.add_argument('--recorder-process', choices=('plant', 'own'), default='plant',
+                    help='where the recorder runs: plant (default): in the plant\'s process, '
+                         'recording the plant\'s outputs and the command from the plant\'s own '
+                         'hands (no fifth DDS reader of them; log in OUT/logs/vehicle_sim.log); own: '
+                         'a process of its own on DDS subscriptions only, as for a real robot '
+                         '(OUT/logs/recorder.log)')
     ap.add_argument('--compose', action='store_true',
                     help='run every node in one process (separate nodes, one executor): faster, '
                          'less isolated; logs in OUT/logs/graph.log')
@@ -230,6 +237,48 @@ def composed_process(plan: dict[str, Any], scenario: Path, extra: Path, out: Pat
     return NodeProcess(plant, composed_argv(names, files), out / 'logs' / 'graph.log')
 
 
+def node_processes(plan: dict[str, Any], scenario: Path, extra: Path, out: Path,
+                   view: Path | None = None, *, compose: bool = False,
+                   recorder_process: str = 'plant') -> list[NodeProcess]:
+    """The processes of a run: one per node, except that
+
+    * ``compose``: every node in one process (``composed_process``);
+    * ``recorder_process='plant'`` (the default): the recorder runs in the plant's process
+      (``ssm_bringup.compose --nodes vehicle_sim,recorder``), where the plant hands it the
+      plant's four 1 kHz outputs and the commands it receives (``compose.record_locally``):
+      5 000 of the recorder's ~6 340 deliveries per sim second no longer cross DDS. The
+      process is the plant's (its log ``OUT/logs/vehicle_sim.log``, its exit code the
+      plant's), named ``vehicle_sim (with recorder)`` in messages. ``'own'``: the recorder
+      in a process of its own on DDS subscriptions only, as on a robot;
+    * ``view`` (``--foxglove``) rides on the recorder's readers, in whichever process the
+      recorder runs, or is a process of its own when nothing records.
+    """
+    if compose:
+        return [composed_process(plan, scenario, extra, out, view)]
+    nodes = plan['nodes']
+    by_name = {s.name: s for s in nodes}
+    hosted = 'recorder' in by_name and recorder_process == 'plant'
+    procs = []
+    for spec in nodes:
+        files = graph_desc.param_files(spec) + [scenario, extra]
+        log = out / 'logs' / f'{spec.name}.log'
+        if hosted and spec.name == 'recorder':
+            continue
+        if hosted and spec.name == graph_desc.PLANT:
+            files = (graph_desc.param_files(spec) + graph_desc.param_files(by_name['recorder'])
+                     + [scenario, extra])
+            names = [graph_desc.PLANT, 'recorder'] + (['view'] if view else [])
+            procs.append(NodeProcess(spec, composed_argv(names, files + ([view] if view else [])),
+                                     log, hosts=tuple(names[1:])))
+        elif spec.name == 'recorder' and view is not None:  # the view rides on its readers
+            procs.append(NodeProcess(spec, composed_argv(['recorder', 'view'], files + [view]), log))
+        else:
+            procs.append(NodeProcess(spec, node_argv(spec, files), log))
+    if view is not None and 'recorder' not in by_name:
+        procs.append(live_view.own_process(view, out))
+    return procs
+
+
 def take_domain(args: argparse.Namespace, out: Path) -> domains.DomainLease:
     """The run's own DDS domain (``--domain``), printed unless ``--quiet``."""
     try:
@@ -259,23 +308,10 @@ def run(args: argparse.Namespace) -> int:
 def _run(args: argparse.Namespace, plan: dict[str, Any], out: Path, domain: int) -> int:
     extra = write_overrides(out, plan)
     scenario = write_scenario_params(out, plan)
-    procs = []
     port = getattr(args, 'foxglove', None)
     view = live_view.params_file(port, out) if port is not None else None
-    compose = getattr(args, 'compose', False)
-    if compose:
-        procs.append(composed_process(plan, scenario, extra, out, view))
-    for spec in [] if procs else plan['nodes']:
-        files = graph_desc.param_files(spec) + [scenario, extra]
-        log = out / 'logs' / f'{spec.name}.log'
-        if spec.name == 'recorder' and view is not None:  # the view rides on its readers
-            procs.append(NodeProcess(spec, composed_argv(['recorder', 'view'], files + [view]), log))
-        else:
-            procs.append(NodeProcess(spec, node_argv(spec, files), log))
-    # hosted by the composed process or the recorder's, else a process of its own
-    if view is not None and not compose and not any(s.name == 'recorder' for s in plan['nodes']):
-        procs.append(live_view.own_process(view, out))
-    g = Graph(procs)
+    g = Graph(node_processes(plan, scenario, extra, out, view, compose=getattr(args, 'compose', False),
+                             recorder_process=getattr(args, 'recorder_process', 'plant')))
     stop_signal: list[int] = []
 
     def on_signal(signum, _frame):
@@ -309,7 +345,7 @@ def _run(args: argparse.Namespace, plan: dict[str, Any], out: Path, domain: int)
     except OSError as exc:
         print(f'warning: cannot write {out / "run.json"}: {exc.strerror}', file=sys.stderr)
     if failed is not None:
-        print(f'error: node {failed.name} ended with exit code {failed.poll()}; stopped the rest. '
+        print(f'error: node {failed.label} ended with exit code {failed.poll()}; stopped the rest. '
               f'Its last lines ({failed.log_path}):', file=sys.stderr)
         for line in failed.last_lines():
             print(f'  {line}', file=sys.stderr)

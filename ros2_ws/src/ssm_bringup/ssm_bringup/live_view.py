@@ -1,9 +1,10 @@
 """``./scripts/run --foxglove PORT``: the live view's port, parameters and own process.
 
-Where the view runs is the launcher's choice (``launcher._run``): recording, in the
-recorder's process on the recorder's subscriptions (``ssm_bringup.compose --nodes
-recorder,view``); with ``--compose``, a node of the one process; with ``--no-record``, the
-process of its own that ``own_process`` describes.
+Where the view runs is the launcher's choice (``launcher.node_processes``): recording,
+beside the recorder on the recorder's messages, in the plant's process (``ssm_bringup.compose
+--nodes vehicle_sim,recorder,view``) or with ``--recorder-process own`` in the recorder's
+(``--nodes recorder,view``); with ``--compose``, a node of the one process; with
+``--no-record``, the process of its own that ``own_process`` describes.
 """
 from __future__ import annotations
 

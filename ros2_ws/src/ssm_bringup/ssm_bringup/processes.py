@@ -32,11 +32,18 @@ class NodeProcess:
     log_path: Path
     proc: subprocess.Popen | None = None
     stopped_by_us: bool = False
+    #: the other nodes this process runs beside its own (the recorder in the plant's)
+    hosts: tuple[str, ...] = ()
     _log: object = field(default=None, repr=False)
 
     @property
     def name(self) -> str:
         return self.spec.name
+
+    @property
+    def label(self) -> str:
+        """The node's name, with the nodes it hosts: ``vehicle_sim (with recorder)``."""
+        return self.name + (f' (with {", ".join(self.hosts)})' if self.hosts else '')
 
     def start(self, env: dict[str, str]) -> None:
         self._log = open(self.log_path, 'wb')  # noqa: SIM115 - closed in close()

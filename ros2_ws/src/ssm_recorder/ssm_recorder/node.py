@@ -66,12 +66,14 @@ class RecorderNode(Node):
         self._draining = False
         self._taps: dict[str, list[Callable[[bytes, int], None]]] = {}
         self._unmatched: dict[str, object] = {}  # stream topic -> subscription with no publisher yet
+        self._subs: dict[str, object] = {}  # topic -> its DDS subscription (until taken locally)
         self._t_start = time.monotonic()
         self._next_unmatched_log = self._t_start + UNMATCHED_LOG_PERIOD_S
         for spec in self.core.specs.values():
             profile = qos.latched() if spec.latched else qos.stream()
             sub = self.create_subscription(message_class(spec.msgtype), spec.name,
                                            self._callback(spec.name), profile, raw=True)
+            self._subs[spec.name] = sub
             if spec.grid != 'none' and self.params.wait_for_publishers:
                 self._unmatched[spec.name] = sub
         graph_guard.guard(self, [s.name for s in self.core.specs.values() if s.grid != 'none'],
@@ -83,6 +85,26 @@ class RecorderNode(Node):
     def recorded_topics(self) -> tuple[str, ...]:
         """The topics this recorder subscribes to (its ``topics`` parameter)."""
         return tuple(self.core.specs)
+
+    def take_locally(self, topic: str) -> Callable[[bytes], None]:
+        """Record ``topic`` from a node of this process instead of a DDS subscription.
+
+        Destroys the recorder's subscription of ``topic`` and returns the function the
+        producing node calls with each message's serialized bytes (in publishing order); the
+        message is then recorded, counted and tapped exactly as one received from DDS.
+        Called once, before the graph starts (``ssm_bringup.compose``, ``local_recording``).
+
+        Raises:
+            KeyError: the recorder does not record ``topic`` (see ``recorded_topics``), or it
+                is taken locally already.
+        """
+        sub = self._subs.pop(topic, None)
+        if sub is None:
+            why = 'is handed over already' if topic in self.core.specs else 'is not recorded'
+            raise KeyError(f'{topic} {why}; recorded: {", ".join(self.core.specs)}')
+        self.destroy_subscription(sub)
+        self._unmatched.pop(topic, None)  # its publisher is in this process
+        return self._callback(topic)
 
     def add_tap(self, topic: str, fn: Callable[[bytes, int], None]) -> None:
         """Call ``fn(data, log_time_ns)`` with every message of ``topic`` once it is recorded.

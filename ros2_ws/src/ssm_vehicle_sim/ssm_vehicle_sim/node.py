@@ -19,6 +19,7 @@ import json
 import math
 import sys
 import time
+from typing import Callable
 
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
@@ -39,6 +40,9 @@ from ssm_vehicle_sim.core.gates import FollowerGate, StartGate
 
 STEP_NS = 1_000_000
 COMMAND_TOPIC = '/ssm/controller/command'
+#: the serialized messages the plant has in hand each step: its four outputs and its input
+LOCAL_TOPICS = ('/clock', '/ssm/vehicle/odom', '/ssm/vehicle/joint_states',
+                '/ssm/vehicle/tyre_state', COMMAND_TOPIC)
 STATUS_CHANNELS = ('sim_time', 'lap', 'progress', 'speed', 'real_time_factor', 'late_commands',
                    'rejected_commands', 'friction_case')
 STATUS_PERIOD_STEPS = 100  # 10 Hz of sim time
@@ -135,6 +139,10 @@ class VehicleSimNode(Node):
         self._wall_start = 0.0
         self._stepping_wall: float | None = None  # realtime: wall time of the last step [s]
 
+        #: topic -> where its messages go besides DDS (a recorder in this process): see
+        #: ``hand_over``; each step's are handed over once the step's messages are published
+        self._local: dict[str, Callable[[bytes], None]] = {}
+        self._handover: list[tuple[Callable[[bytes], None], bytes]] = []
         self.started = False
         self.finished = False
         self.halted = False  # stopped by a signal: no more steps, the run is not complete
@@ -156,6 +164,26 @@ class VehicleSimNode(Node):
     def _refuse_change(self, _new: VehicleSimParams) -> None:
         raise ParameterError('the plant\'s parameters are fixed for a run (course.tape_gaps is '
                              'dynamic on the camera, which draws the tape)')
+
+    def hand_over(self, topic: str, sink: Callable[[bytes], None]) -> None:
+        """Give ``sink`` every serialized message of ``topic`` (one of ``LOCAL_TOPICS``).
+
+        For a recorder in this process (``ssm_bringup.compose``): it records the plant's
+        outputs and the commands the plant receives without a DDS reader of its own. The
+        messages of a step are handed over after all of them are published, so the camera
+        and the controller start on the step before the recorder's work is done; every
+        callback of the node hands over what it published before it returns.
+        """
+        if topic not in LOCAL_TOPICS:
+            raise KeyError(f'{topic}: the plant hands over only {", ".join(LOCAL_TOPICS)}')
+        self._local[topic] = sink
+
+    def _hand_over(self) -> None:
+        pending = self._handover
+        if pending:
+            self._handover = []
+            for sink, data in pending:
+                sink(data)
 
     # --- start-up ---------------------------------------------------------------------
     def _try_start(self) -> None:
@@ -181,11 +209,15 @@ class VehicleSimNode(Node):
         if self.lockstep:
             self._advance()
         else:
+            self._hand_over()
             self._rt_start_ns = time.monotonic_ns()
             self._rt_timer = self.create_timer(0.001, self._realtime_tick)
 
     # --- inputs -----------------------------------------------------------------------
     def _on_command(self, data: bytes) -> None:
+        sink = self._local.get(COMMAND_TOPIC)
+        if sink is not None:
+            self._handover.append((sink, data))
         try:
             t_ns, cmd = command_from_cdr(data)
             if t_ns % STEP_NS:
@@ -195,9 +227,12 @@ class VehicleSimNode(Node):
             self.rejected_commands += 1
             self.get_logger().warning(f'rejected command ({self.rejected_commands} so far): {exc}',
                                       throttle_duration_sec=1.0)
+            self._hand_over()
             return
         if self.lockstep and self.started:
             self._advance()
+        else:
+            self._hand_over()
 
     def _follower_callback(self, topic: str):
         def on_progress(data: bytes) -> None:
@@ -214,6 +249,12 @@ class VehicleSimNode(Node):
     # --- stepping ---------------------------------------------------------------------
     def _advance(self) -> None:
         """Integrate as many steps as the commands and followers allow (lockstep)."""
+        try:
+            self._steps()
+        finally:
+            self._hand_over()
+
+    def _steps(self) -> None:
         while not (self.finished or self.halted):
             k = self.plant.k
             if self.total_steps and k >= self.total_steps - 1:
@@ -250,6 +291,7 @@ class VehicleSimNode(Node):
                 self.rt_steps_over_2ms += 1
             self._publish(self.plant.output())
             budget -= 1
+        self._hand_over()
 
     def _drain_tick(self) -> None:
         """Realtime end: wait (bounded) until the followers have everything, then finish."""
@@ -327,14 +369,23 @@ class VehicleSimNode(Node):
     # --- outputs ----------------------------------------------------------------------
     def _publish(self, out: PlantOutput) -> None:
         t = out.t_ns
-        self.pub_clock.publish(self._clock_cdr.pack(t))
         qx, qy, qz, qw = yaw_to_quaternion(out.theta)
-        self.pub_odom.publish(self._odom.pack(t, out.x, out.y, qx, qy, qz, qw,
-                                              out.v_forward, out.v_left, out.omega))
-        self.pub_joints.publish(self._joints.pack(
-            t, (out.arm_angle, out.steer_angle, out.front_steer_angle),
-            (out.arm_rate, out.steer_rate, out.front_steer_rate)))
-        self.pub_tyres.publish(self._tyres.pack(t, tyre_values(out)))
+        messages = ((self.pub_clock, '/clock', self._clock_cdr.pack(t)),
+                    (self.pub_odom, '/ssm/vehicle/odom',
+                     self._odom.pack(t, out.x, out.y, qx, qy, qz, qw, out.v_forward, out.v_left,
+                                     out.omega)),
+                    (self.pub_joints, '/ssm/vehicle/joint_states', self._joints.pack(
+                        t, (out.arm_angle, out.steer_angle, out.front_steer_angle),
+                        (out.arm_rate, out.steer_rate, out.front_steer_rate))),
+                    (self.pub_tyres, '/ssm/vehicle/tyre_state',
+                     self._tyres.pack(t, tyre_values(out))))
+        local = self._local
+        for pub, topic, data in messages:
+            pub.publish(data)
+            if local:
+                sink = local.get(topic)
+                if sink is not None:
+                    self._handover.append((sink, data))
         if not all(map(math.isfinite, (out.x, out.y, out.theta))):
             self.stop.fail(f'state became non-finite at t = {t / 1e9:.3f} s')
         self._track_laps(out)
