@@ -136,7 +136,8 @@ def test_disk_full_mid_run_stops_the_recorder_cleanly_and_the_launcher_names_it(
         finally:
             ensure_stopped(proc)
         assert proc.returncode == 1, stderr
-        assert 'node recorder ended with exit code 1' in stderr, stderr
+        # the recorder runs in the plant's process (the default), which ends with it
+        assert 'node vehicle_sim (with recorder) ended with exit code 1' in stderr, stderr
         # the recorder says so in its log when the log still had room, the launcher when not
         assert ('No space left on device' in stderr or 'is full' in stderr) and \
             'scripts/bag repair' in stderr, stderr
@@ -170,7 +171,7 @@ def test_write_failure_mid_run_without_privilege_stops_cleanly_and_the_bag_repai
                          stdin=subprocess.DEVNULL, preexec_fn=_limit_file_size)
     # ~17 MB per sim second: the bag reaches 8 MB after about half a second
     assert res.returncode == 1, res.stderr
-    assert 'node recorder ended with exit code 1' in res.stderr, res.stderr
+    assert 'node vehicle_sim (with recorder) ended with exit code 1' in res.stderr, res.stderr
     assert 'File too large' in res.stderr and 'scripts/bag repair' in res.stderr, res.stderr
     mcap = next((out / 'bag').glob('*.mcap'))
     assert mcap.stat().st_size <= 8_000_000

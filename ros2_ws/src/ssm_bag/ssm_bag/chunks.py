@@ -192,13 +192,27 @@ class StreamChunkWriter:
         return self._write_chunks(list(self._chunks))
 
     def _write_chunks(self, streams: list[str]) -> int:
+        return self.write_detached(self.detach(streams))
+
+    def detach(self, streams: list[str] | None = None) -> list[_OpenChunk]:
+        """Take the open chunks of ``streams`` (default: every stream, in the order they
+        were opened) out of the writer, so that the next messages start new chunks; write
+        them with ``write_detached``. The two halves of ``close_all``, for a writer that
+        compresses and writes in another thread (``ssm_bag.flush_thread``)."""
+        taken = []
+        for stream in list(self._chunks) if streams is None else streams:
+            chunk = self._chunks.pop(stream, None)
+            if chunk is not None and chunk.count:
+                taken.append(chunk)
+        return taken
+
+    def write_detached(self, chunks: list[_OpenChunk]) -> int:
+        """Compress and frame ``chunks`` (from ``detach``), write them in one ``write`` and
+        hand them to the OS; return how many were written. Only one thread may write."""
         pos = self._out.tell()
         blobs: list[bytes] = []
         done: list[tuple[_OpenChunk, ChunkIndex]] = []
-        for stream in streams:
-            chunk = self._chunks.pop(stream, None)
-            if chunk is None or chunk.count == 0:
-                continue
+        for chunk in chunks:
             blob, index = self._chunk_records(chunk, pos)
             blobs.append(blob)
             done.append((chunk, index))

@@ -18,7 +18,10 @@ Crash safety: the open chunks of all streams are closed and handed to the OS tog
 one of them holds ``max_chunk_bytes`` or the oldest message is ``max_chunk_age_s`` wall
 seconds old, so a killed recorder loses at most that much, the same stretch of every topic
 (killed during a flush's write, the camera's stream may end one chunk earlier: see
-``StreamChunkWriter.close_all``); ``scripts/bag repair`` recovers the rest.
+``StreamChunkWriter.close_all``); ``scripts/bag repair`` recovers the rest. With
+``flush_in_thread`` (the recorder) the closed chunks are compressed and written by one
+background thread (``ssm_bag.flush_thread``), in order, a few milliseconds later; the file's
+bytes are the same.
 """
 from __future__ import annotations
 
@@ -31,6 +34,7 @@ import yaml
 
 from ssm_bag.chunks import COMPRESSIONS, StreamChunkWriter
 from ssm_bag.errors import BagWriteError
+from ssm_bag.flush_thread import FlushThread
 
 if TYPE_CHECKING:  # annotations only: readers of a bag need no rclpy (ssm_common.qos)
     from ssm_common.topics import TopicSpec
@@ -152,13 +156,17 @@ class BagWriter:
         compression: ``none``, ``zstd`` or ``lz4`` (per chunk, inside the MCAP file).
         custom_data: string pairs for metadata.yaml's ``custom_data`` (e.g. ``l_f``).
         wall_clock: monotonic wall clock [s] (injectable for tests).
+        flush_in_thread: compress and write closed chunks in a background thread, so that
+            ``write`` never waits for them; a write error then surfaces at a later
+            ``write``/``flush``/``close`` (the same ``OSError``).
     """
 
     def __init__(self, bag_dir: Path | str, *, max_chunk_bytes: int = 1 << 20,
                  max_chunk_age_s: float = 0.5,
                  compression: Literal['none', 'zstd', 'lz4'] = 'none',
                  custom_data: dict[str, str] | None = None,
-                 wall_clock: Callable[[], float] = time.monotonic) -> None:
+                 wall_clock: Callable[[], float] = time.monotonic,
+                 flush_in_thread: bool = False) -> None:
         self.bag_dir = Path(bag_dir)
         if self.bag_dir.exists() and (not self.bag_dir.is_dir() or any(self.bag_dir.iterdir())):
             raise BagWriteError(f'{self.bag_dir} exists and is not an empty directory; '
@@ -180,12 +188,17 @@ class BagWriter:
         self.topics: dict[str, TopicRecord] = {}
         #: wall time [s] of the first message not yet flushed
         self._pending_since: float | None = None
+        #: chunks written and handed to the OS, and the file's size after the last of them [B]
+        #: (the file is readable up to there); both advance in the flush thread if there is one
         self.chunks_flushed = 0
+        self.flushed_bytes = self._stream.tell()
         self.closed = False
+        self._flusher = FlushThread(f'flush {self.mcap_path.name}') if flush_in_thread else None
 
     def add_topic(self, spec: TopicSpec) -> TopicRecord:
         """Register a topic (schema with the full definition, channel with its QoS)."""
         self._check_open()
+        self.wait_flushed()  # the records go straight to the file: no chunk write in between
         if spec.name in self.topics:
             return self.topics[spec.name]
         ts = typestore()
@@ -202,6 +215,7 @@ class BagWriter:
         rec = TopicRecord(spec, cid, spec.name if spec.msgtype in OWN_CHUNK_TYPES
                           else MAIN_STREAM)
         self.topics[spec.name] = rec
+        self.flushed_bytes = self._stream.tell()  # the definitions count as readable
         return rec
 
     def write(self, rec: TopicRecord, t_ns: int, data: bytes | memoryview) -> None:
@@ -237,14 +251,39 @@ class BagWriter:
         every topic, as with a single stream.
         """
         self._check_open()
-        self.chunks_flushed += self._mcap.close_all()
-        self._stream.flush()
+        chunks = self._mcap.detach()
         self._pending_since = None
+        if self._flusher is None:
+            self._write_chunks(chunks)
+            return
+        self._flusher.raise_error()
+        if chunks:
+            self._flusher.submit(lambda: self._write_chunks(chunks))
+
+    def _write_chunks(self, chunks: list) -> None:
+        n = self._mcap.write_detached(chunks)
+        self._stream.flush()
+        self.flushed_bytes = self._stream.tell()
+        self.chunks_flushed += n
+
+    def wait_flushed(self) -> None:
+        """Wait until every closed chunk is written; raise the error of one that failed."""
+        if self._flusher is not None:
+            self._flusher.drain()
+            self._flusher.raise_error()
+
+    def stop_flushing(self) -> None:
+        """End the flush thread without raising (a recording given up after an error)."""
+        if self._flusher is not None:
+            self._flusher.stop()
 
     def close(self) -> Path:
         """Write the MCAP summary and metadata.yaml; return the metadata path. Idempotent."""
         if self.closed:
             return self.bag_dir / 'metadata.yaml'
+        if self._flusher is not None:
+            self._flusher.stop()
+            self._flusher.raise_error()
         meta = metadata_dict(self.mcap_path.name, self.topics.values(), self.custom_data)
         self._mcap.add_metadata('rosbag2', {'serialized_metadata': yaml.safe_dump(
             meta['rosbag2_bagfile_information'], sort_keys=False)})

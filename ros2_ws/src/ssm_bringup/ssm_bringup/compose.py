@@ -37,7 +37,7 @@ def _factories():
         from ssm_bag.errors import BagError
         from ssm_recorder.node import RecorderNode
         try:
-            return RecorderNode(context=context)
+            return RecorderNode(context=context, stop=stop)
         except BagError as exc:
             raise spin.NodeFailure(f'cannot record: {exc}') from exc
 

@@ -37,7 +37,10 @@ class RecorderCore:
         self.writer = BagWriter(self.bag_dir, max_chunk_bytes=params.max_chunk_bytes,
                                 max_chunk_age_s=params.max_chunk_age,
                                 compression=params.compression,  # type: ignore[arg-type]
-                                custom_data=params.custom_dict(), wall_clock=wall_clock)
+                                custom_data=params.custom_dict(), wall_clock=wall_clock,
+                                # compression and writes off the receiving thread, which is
+                                # the plant's in ./scripts/run (ssm_bag.flush_thread)
+                                flush_in_thread=True)
         self.specs = {s.name: s for s in params.topic_specs()}
         self._records: dict[str, TopicRecord] = {n: self.writer.add_topic(s)
                                                  for n, s in self.specs.items()}
@@ -54,9 +57,6 @@ class RecorderCore:
         self.errors: dict[str, int] = {}
         self._t_open = wall_clock()
         self.report: dict | None = None
-        #: end of the last chunk handed to the OS [B]: the file is readable up to here
-        self.good_bytes = self.writer._stream.tell()
-        self._flushed_seen = self.writer.chunks_flushed
         self.abandoned = False
 
     def on_message(self, topic: str, data: bytes | memoryview) -> int | None:
@@ -79,8 +79,6 @@ class RecorderCore:
             self.last_clock_ns = t
         self.last_log_ns = t
         self.writer.write(self._records[topic], t, data)
-        if self.writer.chunks_flushed != self._flushed_seen:
-            self._note_flush()
         self.gaps[topic].feed(t)
         if topic in self._streams:
             newest = self._streams[topic]
@@ -123,12 +121,12 @@ class RecorderCore:
     def tick(self) -> None:
         """Call periodically (wall time): closes an old chunk while no message arrives."""
         if not self.writer.closed and not self.abandoned:
-            if self.writer.maybe_flush():
-                self._note_flush()
+            self.writer.maybe_flush()
 
-    def _note_flush(self) -> None:
-        self._flushed_seen = self.writer.chunks_flushed
-        self.good_bytes = self.writer._stream.tell()
+    @property
+    def good_bytes(self) -> int:
+        """End of the last chunk handed to the OS [B]: the file is readable up to here."""
+        return self.writer.flushed_bytes
 
     def abandon(self) -> int:
         """After a write error (disk full): cut the file back to the last complete chunk.
@@ -139,6 +137,7 @@ class RecorderCore:
         """
         if not self.abandoned:
             self.abandoned = True
+            self.writer.stop_flushing()  # the chunk it failed on is cut off below
             try:
                 self.writer._stream.close()
             except (OSError, ValueError):
