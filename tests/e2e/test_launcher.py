@@ -131,7 +131,8 @@ def test_a_killed_launcher_leaves_no_node_behind(tmp_path):
     proc = start_launcher(['--scenario', 'low_speed', '--duration', '120', '--out', str(out)])
     try:
         wait_for_file_growth(next_bag_file(out), 500_000)
-        assert len(_node_processes(out)) == 5
+        # plant (with the recorder), camera, controller, mocap
+        assert len(_node_processes(out)) == 4
         proc.kill()  # SIGKILL: the launcher cannot stop anything itself
         proc.communicate(timeout=30)
         deadline = time.monotonic() + 15

@@ -40,11 +40,15 @@ def _recorder(ros_context, out):
 
 
 @pytest.mark.slow
-def test_the_plant_hands_its_messages_to_the_recorder_without_dds(ros_context, tmp_path):
+@pytest.mark.parametrize('mode', ['lockstep', 'realtime'])
+def test_the_plant_hands_its_messages_to_the_recorder_without_dds(ros_context, tmp_path, mode):
+    """Both clock modes (realtime: steps on a wall-clock timer, commands handed over as
+    they come, late or not): every state reaches the bag once, as DDS delivered it."""
     g = Graph(ros_context, {
         'vehicle_sim': {'ros.wait_for_nodes': ['camera', 'controller', 'recorder'],
                         'ros.followers': ['/ssm/recorder/progress'],
-                        'sim.duration': STEPS / 1000.0},
+                        'sim.duration': STEPS / 1000.0, 'sim.clock_mode': mode,
+                        'sim.realtime_factor': 0.5},
         'camera': {}, 'controller': {}}, scenario='high_speed')
     rec = _recorder(ros_context, tmp_path / 'bag')
     plant = g['vehicle_sim']
@@ -61,7 +65,9 @@ def test_the_plant_hands_its_messages_to_the_recorder_without_dds(ros_context, t
         # the plant ends only when the recorder's progress reached its last step: lockstep
         # progress works from the handed-over messages
         g.spin_until(lambda: g.stop.event.is_set(), 300, f'{STEPS} lockstep steps')
-        g.spin_until(lambda: all(len(v) >= STEPS for v in wire.values()), 30, 'the wire copies')
+        # realtime: a frame the controller answered late may have no command at the end
+        g.spin_until(lambda: len(wire['/ssm/vehicle/odom']) >= STEPS, 30, 'the wire copies')
+        g.spin_for(0.3)  # the last answers reach the recorder and the wire copy as well
         g.executor.remove_node(rec)
         rec.close()
     finally:
@@ -72,10 +78,12 @@ def test_the_plant_hands_its_messages_to_the_recorder_without_dds(ros_context, t
     bag = open_bag(tmp_path / 'bag')
     counts = bag.counts()
     for topic in LOCAL_TOPICS:
-        assert counts[topic] == STEPS, (topic, counts)
+        if mode == 'lockstep' or topic != '/ssm/controller/command':
+            assert counts[topic] == STEPS, (topic, counts)
+    assert counts['/ssm/controller/command'] > STEPS // 2, counts
     for topic, received in wire.items():
         recorded = [bytes(d) for _, d in bag.read_raw(topic)]
-        assert recorded == received[:STEPS], topic  # the same bytes, in the same order
+        assert recorded == received, topic  # the same bytes, in the same order
 
 
 def test_a_topic_that_cannot_be_handed_over_is_refused_naming_the_allowed_ones(ros_context, tmp_path):

@@ -92,7 +92,7 @@ class RecorderNode(Node):
         Destroys the recorder's subscription of ``topic`` and returns the function the
         producing node calls with each message's serialized bytes (in publishing order); the
         message is then recorded, counted and tapped exactly as one received from DDS.
-        Called once, before the graph starts (``ssm_bringup.compose``, ``local_recording``).
+        Called once, before the graph starts (``ssm_bringup.compose.record_locally``).
 
         Raises:
             KeyError: the recorder does not record ``topic`` (see ``recorded_topics``), or it

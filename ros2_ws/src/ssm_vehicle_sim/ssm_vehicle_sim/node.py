@@ -269,6 +269,12 @@ class VehicleSimNode(Node):
             self._last_progress_wall = time.monotonic()
 
     def _realtime_tick(self) -> None:
+        try:
+            self._realtime_steps()
+        finally:
+            self._hand_over()
+
+    def _realtime_steps(self) -> None:
         # the sim time due now [ns]: the wall time since the start times sim.realtime_factor
         now = int((time.monotonic_ns() - self._rt_start_ns) * self._rt_factor)
         due = now // STEP_NS
@@ -291,7 +297,6 @@ class VehicleSimNode(Node):
                 self.rt_steps_over_2ms += 1
             self._publish(self.plant.output())
             budget -= 1
-        self._hand_over()
 
     def _drain_tick(self) -> None:
         """Realtime end: wait (bounded) until the followers have everything, then finish."""
