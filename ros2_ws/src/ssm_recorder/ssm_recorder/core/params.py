@@ -34,9 +34,11 @@ class RecorderParams:
                                       'stream (a topic with a stamp grid) has a publisher, so a '
                                       'late DDS match loses nothing; off to record streams that '
                                       'may never be published')
-    executor: str = param('batch', 'rclpy executor that runs the subscriptions (batch: every '
-                          'queue with data taken empty, passes at least 5 ms apart, the least '
-                          'CPU; see ssm_common.batch_executor)',
+    executor: str = param('batch', 'rclpy executor of a recorder in a process of its own '
+                          '(--recorder-process own, scripts/node recorder; beside the plant the '
+                          'plant\'s ros.executor runs both). batch: every queue with data taken '
+                          'empty, passes at least 5 ms apart, the least CPU; see '
+                          'ssm_common.batch_executor',
                           choices=('batch', 'events', 'single_threaded'))
     custom_data: str = param('', 'comma-separated key=value pairs for metadata.yaml '
                              'custom_data (e.g. l_f=0.075,l_r=0.15 for the analysis)')
