@@ -223,18 +223,26 @@ def composed_argv(names: list[str], files: list[Path]) -> list[str]:
     return argv
 
 
+def shared_process(owner: graph_desc.NodeSpec, specs: list[graph_desc.NodeSpec], scenario: Path, extra: Path,
+                   log: Path, view: Path | None = None, *,
+                   hosted: bool = False) -> NodeProcess:
+    """One ``ssm_bringup.compose`` process running the nodes ``specs`` (and the live view
+    with ``view``, its parameter file), supervised as ``owner``; ``hosted``: messages name
+    the other nodes too (``vehicle_sim (with recorder)``)."""
+    files = [f for spec in specs for f in graph_desc.param_files(spec)]
+    files += [scenario, extra] + ([view] if view else [])
+    names = [spec.name for spec in specs] + (['view'] if view else [])
+    hosts = tuple(n for n in names if n != owner.name) if hosted else ()
+    return NodeProcess(owner, composed_argv(names, files), log, hosts=hosts)
+
+
 def composed_process(plan: dict[str, Any], scenario: Path, extra: Path, out: Path,
                      view: Path | None = None) -> NodeProcess:
     """``--compose``: one process (``ssm_bringup.compose``) with every node (and the live
     view with ``--foxglove``: ``view`` is its parameter file); it ends like the plant."""
     nodes = plan['nodes']
-    files: list[Path] = []
-    for spec in nodes:
-        files += graph_desc.param_files(spec)
-    files += [scenario, extra] + ([view] if view else [])
-    names = [n.name for n in nodes] + (['view'] if view else [])
     plant = next(n for n in nodes if n.name == graph_desc.PLANT)
-    return NodeProcess(plant, composed_argv(names, files), out / 'logs' / 'graph.log')
+    return shared_process(plant, nodes, scenario, extra, out / 'logs' / 'graph.log', view)
 
 
 def node_processes(plan: dict[str, Any], scenario: Path, extra: Path, out: Path,
@@ -260,20 +268,17 @@ def node_processes(plan: dict[str, Any], scenario: Path, extra: Path, out: Path,
     hosted = 'recorder' in by_name and recorder_process == 'plant'
     procs = []
     for spec in nodes:
-        files = graph_desc.param_files(spec) + [scenario, extra]
         log = out / 'logs' / f'{spec.name}.log'
         if hosted and spec.name == 'recorder':
             continue
         if hosted and spec.name == graph_desc.PLANT:
-            files = (graph_desc.param_files(spec) + graph_desc.param_files(by_name['recorder'])
-                     + [scenario, extra])
-            names = [graph_desc.PLANT, 'recorder'] + (['view'] if view else [])
-            procs.append(NodeProcess(spec, composed_argv(names, files + ([view] if view else [])),
-                                     log, hosts=tuple(names[1:])))
+            procs.append(shared_process(spec, [spec, by_name['recorder']], scenario, extra, log,
+                                        view, hosted=True))
         elif spec.name == 'recorder' and view is not None:  # the view rides on its readers
-            procs.append(NodeProcess(spec, composed_argv(['recorder', 'view'], files + [view]), log))
+            procs.append(shared_process(spec, [spec], scenario, extra, log, view))
         else:
-            procs.append(NodeProcess(spec, node_argv(spec, files), log))
+            procs.append(NodeProcess(spec, node_argv(spec, graph_desc.param_files(spec)
+                                                     + [scenario, extra]), log))
     if view is not None and 'recorder' not in by_name:
         procs.append(live_view.own_process(view, out))
     return procs

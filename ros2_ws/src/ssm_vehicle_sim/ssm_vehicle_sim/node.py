@@ -219,6 +219,12 @@ class VehicleSimNode(Node):
         if sink is not None:
             self._handover.append((sink, data))
         try:
+            self._take_command(data)
+        finally:
+            self._hand_over()
+
+    def _take_command(self, data: bytes) -> None:
+        try:
             t_ns, cmd = command_from_cdr(data)
             if t_ns % STEP_NS:
                 raise CommandError(f'command stamp {t_ns} ns is not on the 1 ms frame grid')
@@ -227,12 +233,9 @@ class VehicleSimNode(Node):
             self.rejected_commands += 1
             self.get_logger().warning(f'rejected command ({self.rejected_commands} so far): {exc}',
                                       throttle_duration_sec=1.0)
-            self._hand_over()
             return
         if self.lockstep and self.started:
             self._advance()
-        else:
-            self._hand_over()
 
     def _follower_callback(self, topic: str):
         def on_progress(data: bytes) -> None:
