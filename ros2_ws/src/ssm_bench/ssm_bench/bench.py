@@ -21,8 +21,8 @@ Sections (each figure is the median of ``--repeat`` runs, with min and max):
 * ``floor``: the messaging floor (``ssm_bench.floor``): five processes with the
   graph's topics, QoS and message sizes but no computing; its lockstep rate bounds what the
   graph can reach on this machine with rclpy + Fast DDS;
-* ``record``, ``analysis``, ``e2e`` (``ssm_bench.pipeline``): recording overhead and bag
-  size, the analysis against the code of ``--ref`` on the same bag (``--analysis-bag``, else
+* ``record``, ``record_cost``, ``analysis``, ``e2e`` (``ssm_bench.pipeline``): recording
+  overhead and bag size, where recording's cost goes (by topic group), the analysis against the code of ``--ref`` on the same bag (``--analysis-bag``, else
   the ``record`` section's bag), and ``./scripts/run`` from command to summary;
 * ``playback``, ``foxglove``: ``scripts/bag play`` of a recorded run and the live view's
   cost to the lockstep graph (``ssm_bench.playback``);
@@ -85,7 +85,7 @@ HIGHER_IS_BETTER = ('rtf', 'rtf_cpu', 'camera_rate_hz', 'recorder_msgs_per_s', '
                     'rtf_ratio_no_record', 'rtf_with_no_record', 'rtf_without_no_record')
 MOVE = 0.10
 SECTIONS = ('lockstep', 'compose', 'realtime', 'components', 'headless', 'floor', 'record',
-            'analysis', 'e2e', 'playback', 'foxglove', 'sweep')
+            'record_cost', 'analysis', 'e2e', 'playback', 'foxglove', 'sweep')
 
 
 def machine() -> dict:
@@ -289,6 +289,13 @@ def run(args) -> dict:
             if f:
                 samples['record'].append(f)
             _log(f'record {i + 1}/{args.repeat}: {f}')
+        if 'record_cost' in sections:
+            f = pipeline.record_cost_figures(out / f'record_cost-{i}', args.duration,
+                                             flip=bool(i % 2), **launch)
+            raw['record_cost'].append({'exit_code': 0 if f else 1, **(f or {})})
+            if f:
+                samples['record_cost'].append(f)
+            _log(f'record_cost {i + 1}/{args.repeat}: {f}')
         if 'analysis' in sections:
             bag = args.analysis_bag or out / f'record-{i}' / 'record' / 'bag'
             if not (bag / 'metadata.yaml').exists():
@@ -336,6 +343,9 @@ def run(args) -> dict:
               'figures': {s: summarise(v) for s, v in samples.items()},
               'runs': raw, 'failed_runs': {s: sum(1 for r in v if r.get('exit_code', 0) != 0)
                                             for s, v in raw.items() if v}}
+    if result['figures'].get('record_cost'):
+        result['figures']['record_cost'].update(
+            pipeline.record_cost_shares(result['figures']['record_cost']))
     result['targets'] = {}
     for (s, f), t in TARGETS.items():
         if s in sections:

@@ -3,6 +3,11 @@
 * ``record``: the lockstep graph with recording and with ``--no-record``, back to back in one
   repetition: ``rtf_ratio`` (RTF with / without), CPU per sim second of both, bag size per
   sim second;
+* ``record_cost``: where recording's cost goes (diagnostic, no target): the graph recording
+  everything, nothing (``--no-record``), everything but the camera frames, and only what the
+  plant hands to the recorder in its process; each recording's cost as wall time per sim
+  second beyond ``--no-record``, the shares of the three groups, and the ratio the CPU alone
+  predicts (``record_cost_figures``);
 * ``analysis``: the whole ``scripts/analyze BAG`` (environment check and Python) of this
   checkout and of git ``--ref`` (the code before issue 17, exported with ``git archive``, run
   under this checkout's environment set-up) on the same bag, in turn: ``wall_s``, ``cpu_s``,
@@ -66,6 +71,77 @@ def record_figures(out: Path, duration: float, flip: bool = False,
             'cpu_per_sim_s_record_own': c.get('cpu_per_sim_s'),
             'recorder_cpu_per_sim_s_own': (c.get('cpu_s.recorder') or 0.0) / sim_s,
             'bag_mb_per_sim_s': mcap.stat().st_size / 1e6 / sim_s}
+
+
+#: ``record_cost``'s recordings: name -> topics dropped from the recorder's default list
+#: (``plant_only`` keeps only the plant's in-process hand-over: ``LOCAL_TOPICS``)
+COST_RECORDINGS = ('record', 'no_record', 'no_image', 'plant_only')
+IMAGE_TOPIC = '/ssm/camera/image_raw'
+
+
+def _topics_arg(topics: tuple[str, ...]) -> list[str]:
+    return ['--param', 'recorder.topics=[' + ','.join(topics) + ']']
+
+
+def record_cost_figures(out: Path, duration: float, flip: bool = False,
+                        **launch) -> dict[str, float] | None:
+    """One repetition of ``record_cost``: four lockstep runs back to back (reversed with
+    ``flip``): recording the default topics, ``--no-record``, the default topics but the
+    camera frames (``no_image``), and only the plant's four 1 kHz outputs and the commands it
+    receives (``plant_only``, all handed over in the plant's process, no DDS reader at all).
+
+    Figures: ``rtf_*`` of each; ``cost_s_per_sim_s_*``, the wall time [s] each recording
+    adds per sim second (``1/rtf - 1/rtf_no_record``, of this repetition); ``rtf_ratio`` and
+    ``rtf_ratio_no_image`` against ``--no-record``; ``cpu_ratio``, the graph's CPU per sim
+    second without recording over with it: the RTF ratio a graph bound by its CPU would
+    show; ``recording_cpu_per_sim_s``, the CPU seconds recording adds. The shares of the
+    three groups come from the medians of the costs (``record_cost_shares``).
+    """
+    from ssm_common.topics import DEFAULT_TOPICS
+    from ssm_vehicle_sim.node import LOCAL_TOPICS
+
+    flags = {'record': [], 'no_record': ['--no-record'],
+             'no_image': _topics_arg(tuple(t for t in DEFAULT_TOPICS if t != IMAGE_TOPIC)),
+             'plant_only': _topics_arg(tuple(t for t in DEFAULT_TOPICS if t in LOCAL_TOPICS))}
+    order = COST_RECORDINGS[::-1] if flip else COST_RECORDINGS
+    done = {name: bench_graph.run_graph(out / name, duration, **{
+        **launch, 'extra': list(launch.get('extra') or []) + flags[name]}) for name in order}
+    if any(r['exit_code'] or not r.get('rtf') for r in done.values()):
+        return None
+    rtf = {name: r['rtf'] for name, r in done.items()}
+    cpu = {name: bench_graph.graph_figures(r).get('cpu_per_sim_s') or 0.0
+           for name, r in done.items()}
+    cost = {name: 1.0 / rtf[name] - 1.0 / rtf['no_record'] for name in rtf}
+    fig = {f'rtf_{name}': rtf[name] for name in COST_RECORDINGS}
+    fig.update({f'cost_s_per_sim_s_{name}': cost[name] for name in ('record', 'no_image',
+                                                                       'plant_only')})
+    fig.update({'rtf_ratio': rtf['record'] / rtf['no_record'],
+                'rtf_ratio_no_image': rtf['no_image'] / rtf['no_record'],
+                'cpu_ratio': cpu['no_record'] / cpu['record'] if cpu['record'] else 0.0,
+                'recording_cpu_per_sim_s': cpu['record'] - cpu['no_record']})
+    return fig
+
+
+def record_cost_shares(figures: dict[str, dict]) -> dict[str, dict]:
+    """The shares of recording's cost, from the summarised ``record_cost`` figures.
+
+    Each share is a difference of two costs, each a difference of two noisy RTFs, so it is
+    taken from the medians over the repetitions rather than per repetition (where one slow
+    run can make a share negative): ``share_plant_topics`` = plant_only / record,
+    ``share_images`` = (record - no_image) / record, ``share_other`` = (no_image -
+    plant_only) / record, each as a summary with min = max = median. Empty when recording
+    cost nothing measurable (a median cost <= 0).
+    """
+    med = {name: figures[f'cost_s_per_sim_s_{name}']['median']
+           for name in ('record', 'no_image', 'plant_only')}
+    full = med['record']
+    if full <= 0:
+        return {}
+    n = figures['cost_s_per_sim_s_record']['n']
+    shares = {'share_plant_topics': med['plant_only'] / full,
+              'share_images': (full - med['no_image']) / full,
+              'share_other': (med['no_image'] - med['plant_only']) / full}
+    return {k: {'median': v, 'min': v, 'max': v, 'n': n} for k, v in shares.items()}
 
 
 def export_ref(ref: str, into: Path) -> Path:
