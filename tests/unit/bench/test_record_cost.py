@@ -18,8 +18,7 @@ def _recording(extra: list[str]) -> str:
     if '--param' not in extra:
         return 'record'
     topics = extra[extra.index('--param') + 1].removeprefix('recorder.topics=[').rstrip(']')
-    return {tuple(t for t in DEFAULT_TOPICS if t != pipeline.IMAGE_TOPIC): 'no_image',
-            tuple(t for t in DEFAULT_TOPICS if t in LOCAL_TOPICS): 'plant_only'}[
+    return {topics: name for name, topics in pipeline.cost_topics().items()}[
         tuple(topics.split(','))]
 
 
@@ -51,11 +50,11 @@ def test_four_recordings_alternate_and_each_cost_is_against_no_record(tmp_path, 
     assert fig['recording_cpu_per_sim_s'] == pytest.approx(0.4)
 
 
-def test_the_plant_only_recording_is_what_the_plant_hands_over(tmp_path, runs):
-    pipeline.record_cost_figures(tmp_path, 10.0)
-    plant_only = tuple(t for t in DEFAULT_TOPICS if t in LOCAL_TOPICS)
-    assert set(plant_only) == set(LOCAL_TOPICS)  # every one of them is recorded by default
-    assert pipeline.IMAGE_TOPIC in DEFAULT_TOPICS
+def test_no_image_drops_only_the_camera_frames_and_plant_only_is_the_hand_over():
+    topics = pipeline.cost_topics()
+    assert set(DEFAULT_TOPICS) - set(topics['no_image']) == {'/ssm/camera/image_raw'}
+    assert set(topics['plant_only']) == set(LOCAL_TOPICS)  # all recorded by default
+    assert set(topics['plant_only']) <= set(topics['no_image'])
 
 
 def test_a_failed_run_gives_no_figures(tmp_path, monkeypatch):

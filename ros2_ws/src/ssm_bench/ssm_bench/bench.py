@@ -22,8 +22,9 @@ Sections (each figure is the median of ``--repeat`` runs, with min and max):
   graph's topics, QoS and message sizes but no computing; its lockstep rate bounds what the
   graph can reach on this machine with rclpy + Fast DDS;
 * ``record``, ``record_cost``, ``analysis``, ``e2e`` (``ssm_bench.pipeline``): recording
-  overhead and bag size, where recording's cost goes (by topic group), the analysis against the code of ``--ref`` on the same bag (``--analysis-bag``, else
-  the ``record`` section's bag), and ``./scripts/run`` from command to summary;
+  overhead and bag size, where recording's cost goes (by topic group), the analysis against
+  the code of ``--ref`` on the same bag (``--analysis-bag``, else the ``record`` section's
+  bag), and ``./scripts/run`` from command to summary;
 * ``playback``, ``foxglove``: ``scripts/bag play`` of a recorded run and the live view's
   cost to the lockstep graph (``ssm_bench.playback``);
 * ``sweep``: ``scripts/sweep``'s engine (``ssm_bench.sweep``): one worker's real-time factor,

@@ -73,10 +73,20 @@ def record_figures(out: Path, duration: float, flip: bool = False,
             'bag_mb_per_sim_s': mcap.stat().st_size / 1e6 / sim_s}
 
 
-#: ``record_cost``'s recordings: name -> topics dropped from the recorder's default list
-#: (``plant_only`` keeps only the plant's in-process hand-over: ``LOCAL_TOPICS``)
+#: ``record_cost``'s recordings, in the order one repetition runs them (``record_cost_figures``)
 COST_RECORDINGS = ('record', 'no_record', 'no_image', 'plant_only')
-IMAGE_TOPIC = '/ssm/camera/image_raw'
+
+
+def cost_topics() -> dict[str, tuple[str, ...]]:
+    """The topics of ``no_image`` (the recorder's default topics but the image streams,
+    those the bag writes in chunks of their own) and of ``plant_only`` (the default topics
+    the plant hands over in its process, ``LOCAL_TOPICS``)."""
+    from ssm_bag.writer import OWN_CHUNK_TYPES
+    from ssm_common.topics import DEFAULT_TOPICS, spec_for
+    from ssm_vehicle_sim.node import LOCAL_TOPICS
+    return {'no_image': tuple(t for t in DEFAULT_TOPICS
+                              if spec_for(t).msgtype not in OWN_CHUNK_TYPES),
+            'plant_only': tuple(t for t in DEFAULT_TOPICS if t in LOCAL_TOPICS)}
 
 
 def _topics_arg(topics: tuple[str, ...]) -> list[str]:
@@ -97,12 +107,8 @@ def record_cost_figures(out: Path, duration: float, flip: bool = False,
     show; ``recording_cpu_per_sim_s``, the CPU seconds recording adds. The shares of the
     three groups come from the medians of the costs (``record_cost_shares``).
     """
-    from ssm_common.topics import DEFAULT_TOPICS
-    from ssm_vehicle_sim.node import LOCAL_TOPICS
-
     flags = {'record': [], 'no_record': ['--no-record'],
-             'no_image': _topics_arg(tuple(t for t in DEFAULT_TOPICS if t != IMAGE_TOPIC)),
-             'plant_only': _topics_arg(tuple(t for t in DEFAULT_TOPICS if t in LOCAL_TOPICS))}
+             **{name: _topics_arg(topics) for name, topics in cost_topics().items()}}
     order = COST_RECORDINGS[::-1] if flip else COST_RECORDINGS
     done = {name: bench_graph.run_graph(out / name, duration, **{
         **launch, 'extra': list(launch.get('extra') or []) + flags[name]}) for name in order}
