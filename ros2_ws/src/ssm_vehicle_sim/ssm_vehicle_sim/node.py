@@ -40,9 +40,11 @@ from ssm_vehicle_sim.core.gates import FollowerGate, StartGate
 
 STEP_NS = 1_000_000
 COMMAND_TOPIC = '/ssm/controller/command'
+#: the plant's four 1 kHz outputs
+CLOCK_TOPIC, ODOM_TOPIC = '/clock', '/ssm/vehicle/odom'
+JOINTS_TOPIC, TYRES_TOPIC = '/ssm/vehicle/joint_states', '/ssm/vehicle/tyre_state'
 #: the serialized messages the plant has in hand each step: its four outputs and its input
-LOCAL_TOPICS = ('/clock', '/ssm/vehicle/odom', '/ssm/vehicle/joint_states',
-                '/ssm/vehicle/tyre_state', COMMAND_TOPIC)
+LOCAL_TOPICS = (CLOCK_TOPIC, ODOM_TOPIC, JOINTS_TOPIC, TYRES_TOPIC, COMMAND_TOPIC)
 STATUS_CHANNELS = ('sim_time', 'lap', 'progress', 'speed', 'real_time_factor', 'late_commands',
                    'rejected_commands', 'friction_case')
 STATUS_PERIOD_STEPS = 100  # 10 Hz of sim time
@@ -113,10 +115,10 @@ class VehicleSimNode(Node):
         self.rejected_commands = 0
 
         stream = qos.stream()
-        self.pub_clock = self.create_publisher(Clock, '/clock', stream)
-        self.pub_odom = self.create_publisher(Odometry, '/ssm/vehicle/odom', stream)
-        self.pub_joints = self.create_publisher(JointState, '/ssm/vehicle/joint_states', stream)
-        self.pub_tyres = self.create_publisher(JointState, '/ssm/vehicle/tyre_state', stream)
+        self.pub_clock = self.create_publisher(Clock, CLOCK_TOPIC, stream)
+        self.pub_odom = self.create_publisher(Odometry, ODOM_TOPIC, stream)
+        self.pub_joints = self.create_publisher(JointState, JOINTS_TOPIC, stream)
+        self.pub_tyres = self.create_publisher(JointState, TYRES_TOPIC, stream)
         self.pub_status = self.create_publisher(JointState, '/ssm/vehicle/status', qos.latched())
         # the 1 kHz inputs and outputs are serialized CDR (ssm_common.raw_cdr, odom_cdr): no
         # rclpy message conversion on the hot path
@@ -378,14 +380,14 @@ class VehicleSimNode(Node):
     def _publish(self, out: PlantOutput) -> None:
         t = out.t_ns
         qx, qy, qz, qw = yaw_to_quaternion(out.theta)
-        messages = ((self.pub_clock, '/clock', self._clock_cdr.pack(t)),
-                    (self.pub_odom, '/ssm/vehicle/odom',
+        messages = ((self.pub_clock, CLOCK_TOPIC, self._clock_cdr.pack(t)),
+                    (self.pub_odom, ODOM_TOPIC,
                      self._odom.pack(t, out.x, out.y, qx, qy, qz, qw, out.v_forward, out.v_left,
                                      out.omega)),
-                    (self.pub_joints, '/ssm/vehicle/joint_states', self._joints.pack(
+                    (self.pub_joints, JOINTS_TOPIC, self._joints.pack(
                         t, (out.arm_angle, out.steer_angle, out.front_steer_angle),
                         (out.arm_rate, out.steer_rate, out.front_steer_rate))),
-                    (self.pub_tyres, '/ssm/vehicle/tyre_state',
+                    (self.pub_tyres, TYRES_TOPIC,
                      self._tyres.pack(t, tyre_values(out))))
         local = self._local
         for pub, topic, data in messages:
