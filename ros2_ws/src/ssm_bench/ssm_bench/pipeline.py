@@ -44,20 +44,32 @@ ANALYSED = ('/ssm/vehicle/odom', '/ssm/vehicle/joint_states', '/ssm/vehicle/tyre
 REPO = Path(__file__).resolve().parents[4]
 
 
+def runs_in_turn(out: Path, duration: float, flags: dict[str, list[str]], flip: bool,
+                 launch: dict) -> dict[str, dict] | None:
+    """Run the graph once per entry of ``flags`` (name -> extra launcher arguments), back to
+    back into ``out/NAME``: in ``flags``' order, or the reverse with ``flip`` (the bench
+    alternates, so a host that slows down favours none). Returns name -> ``run_graph``'s
+    result, or None when one of them failed or reported no RTF."""
+    order = list(flags)[::-1] if flip else list(flags)
+    done = {name: bench_graph.run_graph(out / name, duration, **{
+        **launch, 'extra': list(launch.get('extra') or []) + flags[name]}) for name in order}
+    if any(r['exit_code'] or not r.get('rtf') for r in done.values()):
+        return None
+    return done
+
+
 def record_figures(out: Path, duration: float, flip: bool = False,
                    **launch) -> dict[str, float] | None:
     """One repetition of ``record``: the graph recording (the recorder in the plant's
     process, the default), without recording, and recording with the recorder in a process
     of its own (``--recorder-process own``), back to back: in that order, or the reverse
     with ``flip`` (the bench alternates, so a host that slows down favours neither)."""
-    def run(name: str, *flags: str) -> dict:
-        return bench_graph.run_graph(out / name, duration, **{
-            **launch, 'extra': list(launch.get('extra') or []) + list(flags)})
-    plan = [('record',), ('no_record', '--no-record'), ('record_own', '--recorder-process', 'own')]
-    done = {p[0]: run(*p) for p in (plan[::-1] if flip else plan)}
-    rec, bare, own = done['record'], done['no_record'], done['record_own']
-    if any(r['exit_code'] or not r.get('rtf') for r in (rec, bare, own)):
+    done = runs_in_turn(out, duration, {'record': [], 'no_record': ['--no-record'],
+                                        'record_own': ['--recorder-process', 'own']},
+                        flip, launch)
+    if done is None:
         return None
+    rec, bare, own = done['record'], done['no_record'], done['record_own']
     a, b, c = (bench_graph.graph_figures(r) for r in (rec, bare, own))
     mcap = next((out / 'record' / 'bag').glob('*.mcap'))
     sim_s = rec.get('sim_s') or duration
@@ -109,10 +121,9 @@ def record_cost_figures(out: Path, duration: float, flip: bool = False,
     """
     flags = {'record': [], 'no_record': ['--no-record'],
              **{name: _topics_arg(topics) for name, topics in cost_topics().items()}}
-    order = COST_RECORDINGS[::-1] if flip else COST_RECORDINGS
-    done = {name: bench_graph.run_graph(out / name, duration, **{
-        **launch, 'extra': list(launch.get('extra') or []) + flags[name]}) for name in order}
-    if any(r['exit_code'] or not r.get('rtf') for r in done.values()):
+    done = runs_in_turn(out, duration, {name: flags[name] for name in COST_RECORDINGS}, flip,
+                        launch)
+    if done is None:
         return None
     rtf = {name: r['rtf'] for name, r in done.items()}
     cpu = {name: bench_graph.graph_figures(r).get('cpu_per_sim_s') or 0.0
