@@ -10,7 +10,7 @@
   <exec_depend>ssm_common</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
-  <!-- mcap and rosbags (PyPI, pinned in requirements.txt) have no rosdep keys -->
+  <!-- mcap, rosbags, zstandard, lz4 and zlib-ng come from PyPI, pinned in requirements.txt -->
 
   <test_depend>python3-pytest</test_depend>
 

@@ -20,41 +20,26 @@ handed to the OS (``flush``) at once.
 from __future__ import annotations
 
 import struct
-import zlib
 from collections import defaultdict
 from dataclasses import dataclass, field
-from typing import BinaryIO, Callable
+from typing import BinaryIO
 
 from mcap.data_stream import RecordBuilder
 from mcap.opcode import Opcode
 from mcap.records import (Channel, Chunk, ChunkIndex, DataEnd, Footer, Header,
                           Metadata, MetadataIndex, Schema, Statistics, SummaryOffset)
 
+from ssm_bag.chunk_codec import crc32, encoder
+
 MAGIC = b'\x89MCAP0\r\n'
 #: message record: opcode, record length, channel id, sequence, log time, publish time
 _MESSAGE_HEAD = struct.Struct('<BQHIQQ')
 _MESSAGE_FIXED = 2 + 4 + 8 + 8
+_MESSAGE_HEAD_SIZE = _MESSAGE_HEAD.size
 _MESSAGE_OPCODE = int(Opcode.MESSAGE)
 #: message index record: opcode, record length, channel id, byte length of the entries
 _INDEX_HEAD = struct.Struct('<BQHI')
 _INDEX_OPCODE = int(Opcode.MESSAGE_INDEX)
-COMPRESSIONS = ('none', 'zstd', 'lz4')
-#: zstd level of the chunks: 1 compresses the mostly black camera frames ~25x at a few
-#: ms per MB (level 3, zstd's default, gains a few % for about twice the CPU)
-ZSTD_LEVEL = 1
-
-
-def compressor(name: str) -> tuple[str, Callable[[bytes], bytes]]:
-    """The MCAP compression string and the function of ``name`` (one of ``COMPRESSIONS``)."""
-    if name == 'zstd':
-        import zstandard
-        return 'zstd', zstandard.ZstdCompressor(level=ZSTD_LEVEL).compress
-    if name == 'lz4':
-        import lz4.frame
-        return 'lz4', lz4.frame.compress
-    if name == 'none':
-        return '', bytes
-    raise ValueError(f'compression {name!r} is not one of {", ".join(COMPRESSIONS)}')
 
 
 def message_index_record(channel_id: int, flat: list[int]) -> bytes:
@@ -89,14 +74,14 @@ class StreamChunkWriter:
 
     Args:
         stream: binary file opened for writing (kept open by ``finish``).
-        compression: one of ``COMPRESSIONS``.
+        compression: one of ``ssm_bag.chunk_codec.COMPRESSIONS``.
         profile, library: the header's fields.
     """
 
     def __init__(self, stream: BinaryIO, compression: str = 'none', *, profile: str = '',
                  library: str = '') -> None:
         self._out = stream
-        self._compression, self._compress = compressor(compression)
+        self._compression, self._encode = encoder(compression)
         self._schemas: dict[int, Schema] = {}
         self._channels: dict[int, Channel] = {}
         self._chunks: dict[str, _OpenChunk] = {}
@@ -230,11 +215,10 @@ class StreamChunkWriter:
 
     def _chunk_records(self, chunk: _OpenChunk, start: int) -> tuple[bytes, ChunkIndex]:
         """The Chunk record and its message indexes as written at file offset ``start``."""
-        raw = b''.join(chunk.parts)
-        data = self._compress(raw)
+        data, crc = self._encode(chunk.parts, chunk.size)
         rb = RecordBuilder()
         Chunk(message_start_time=chunk.start, message_end_time=chunk.end,
-              uncompressed_size=len(raw), uncompressed_crc=zlib.crc32(raw),
+              uncompressed_size=chunk.size, uncompressed_crc=crc,
               compression=self._compression, data=data).write(rb)
         chunk_length = rb.count
         pieces = [rb.end()]
@@ -249,7 +233,7 @@ class StreamChunkWriter:
             chunk_start_offset=start, chunk_length=chunk_length,
             message_index_offsets=offsets, message_index_length=total - chunk_length,
             compression=self._compression, compressed_size=len(data),
-            uncompressed_size=len(raw))
+            uncompressed_size=chunk.size)
         return b''.join(pieces), index
 
     # --- end -----------------------------------------------------------------------------
@@ -284,8 +268,8 @@ class StreamChunkWriter:
         for o in offsets:
             o.write(summary)
         body = summary.end()
-        crc = zlib.crc32(struct.pack('<BQQQ', Opcode.FOOTER, 8 + 8 + 4, summary_start,
-                                     summary_offset_start), zlib.crc32(body))
+        crc = crc32(struct.pack('<BQQQ', Opcode.FOOTER, 8 + 8 + 4, summary_start,
+                                summary_offset_start), crc32(body))
         rb = RecordBuilder()
         Footer(summary_start=summary_start, summary_offset_start=summary_offset_start,
                summary_crc=crc).write(rb)

@@ -27,12 +27,13 @@ from __future__ import annotations
 
 import mmap
 import struct
-import zlib
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 from mcap.summary import Summary
+
+from ssm_bag.chunk_codec import crc32
 
 _MESSAGE_OPCODE = 0x05
 _INDEX_OPCODE = 0x07
@@ -187,7 +188,7 @@ class IndexedFile:
             raise ChunkError(f'chunk at {at} cannot be decompressed ({exc})') from exc
         if len(raw) != size:
             raise ChunkError(f'chunk at {at} holds {len(raw)} bytes, its header says {size}')
-        if crc and zlib.crc32(raw) != crc:
+        if crc and crc32(raw) != crc:
             raise ChunkError(f'chunk at {at} fails its CRC')
         return np.frombuffer(raw, np.uint8)
 

@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import errno
 import struct
-import zlib
 from pathlib import Path
 from typing import Any, Iterable, Iterator
 
@@ -32,6 +31,7 @@ from mcap.exceptions import McapError
 from mcap.reader import SeekingReader
 from mcap.summary import Summary
 
+from ssm_bag.chunk_codec import crc32
 from ssm_bag.index_read import ChunkError, IndexedFile, RawTopic
 from ssm_bag.writer import deserialize, typestore
 from ssm_bag.errors import (BagCorruptError, BagNotFoundError, BagTruncatedError,
@@ -124,7 +124,7 @@ def check_mcap(mcap_path: Path, bag_dir: Path) -> Summary:
         if summary_crc:  # 0: the writer computed none (MCAP spec); ours always does
             f.seek(summary_start)
             covered = f.read(size - len(MAGIC) - 4 - summary_start)
-            if zlib.crc32(covered) != summary_crc:
+            if crc32(covered) != summary_crc:
                 raise BagCorruptError(f'{mcap_path}: the summary section fails its CRC (index '
                                       f'damaged); {repair_hint(bag_dir)}')
         f.seek(0)  # the reader checks the magic where the file is positioned

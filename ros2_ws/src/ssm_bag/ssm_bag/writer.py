@@ -32,7 +32,8 @@ from typing import TYPE_CHECKING, Any, Callable, Iterable, Literal
 
 import yaml
 
-from ssm_bag.chunks import COMPRESSIONS, StreamChunkWriter
+from ssm_bag.chunk_codec import COMPRESSIONS
+from ssm_bag.chunks import StreamChunkWriter
 from ssm_bag.errors import BagWriteError
 from ssm_bag.flush_thread import FlushThread
 
