@@ -51,3 +51,59 @@ def test_check_stamps_counts_a_known_sequence():
                            50_000_000])
     assert (g.count, g.missing, g.gaps, g.out_of_order, g.off_grid) == (7, 2, 1, 2, 1)
     assert g.holes == [(10_000_000, 40_000_000)] and g.last_ns == 50_000_000
+
+
+def _reference(spec, stamps):
+    """The gap statistics by their definition, one comparison of grid indices per stamp
+    (no shortcut): (count, missing, gaps, out_of_order, off_grid, last)."""
+    def index(t):
+        if spec.grid == 'mocap':
+            n = (t * 240 + 500_000_000) // 1_000_000_000
+            return n if mocap_stamp(n) == t else None
+        return t // spec.period_ns if t % spec.period_ns == 0 else None
+    count = missing = gaps = behind = off = 0
+    last = None
+    for t in (int(x) for x in stamps):
+        count += 1
+        if last is None:
+            last = t
+            off += spec.grid != 'none' and index(t) is None
+            continue
+        if t < last or (t == last and spec.grid != 'none'):
+            behind += 1
+            continue
+        prev, last = last, t
+        if spec.grid == 'none':
+            continue
+        i, j = index(prev), index(t)
+        if j is None:
+            off += 1
+        elif i is not None and j - i > 1:
+            missing += j - i - 1
+            gaps += 1
+    return count, missing, gaps, behind, off, last
+
+
+@pytest.mark.parametrize('name', SPECS)
+def test_feed_follows_the_definition(name):
+    # feed's fast path (the next grid point) must not change a single figure
+    spec = SPECS[name]
+    rng = np.random.default_rng(5)
+    for n in (1, 2, 50, 3000):
+        for _ in range(4):
+            t = _messy(spec, rng, n)
+            g = _fed(spec, t)
+            assert (g.count, g.missing, g.gaps, g.out_of_order, g.off_grid, g.last_ns) == \
+                _reference(spec, t), (name, n)
+
+
+@pytest.mark.parametrize('name', SPECS)
+def test_feed_after_check_stamps_continues_the_sequence(name):
+    spec = SPECS[name]
+    rng = np.random.default_rng(11)
+    for _ in range(10):
+        t = _messy(spec, rng, 400)
+        g = check_stamps(spec, t[:200])
+        for x in t[200:]:
+            g.feed(int(x))
+        assert g.as_dict() == _fed(spec, t).as_dict()

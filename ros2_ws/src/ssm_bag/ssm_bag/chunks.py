@@ -50,23 +50,24 @@ def message_index_record(channel_id: int, flat: list[int]) -> bytes:
             + struct.pack(f'<{len(flat)}Q', *flat))
 
 
-@dataclass
+@dataclass(slots=True)
 class _OpenChunk:
     """The records of one stream's open chunk and their message indexes.
 
-    The records are kept as a list of ``bytes`` parts (joined once when the chunk closes):
+    The records are kept as a list of ``bytes`` parts, a message record's head then its
+    payload (handed to ``ssm_bag.chunk_codec`` as they are when the chunk closes):
     appending 16 kB camera frames to one ``bytearray`` cost 25 us per frame, most of it
     ``realloc`` copying the growing chunk (other allocations in between keep it from growing
-    in place); a list append is well under 1 us and the join copies each byte once.
+    in place); a list append is well under 1 us.
     """
 
+    #: log time [ns] of the first message (the chunk is made for it)
+    start: int
+    end: int
     parts: list[bytes] = field(default_factory=list)
     size: int = 0
     #: channel id -> its message index as a flat list: log time, offset, log time, ...
     index: dict[int, list[int]] = field(default_factory=dict)
-    start: int = 0
-    end: int = 0
-    count: int = 0
 
 
 class StreamChunkWriter:
@@ -119,27 +120,23 @@ class StreamChunkWriter:
         size of that chunk's records [B]."""
         chunk = self._chunks.get(stream)
         if chunk is None:
-            chunk = self._chunks[stream] = _OpenChunk()
+            chunk = self._chunks[stream] = _OpenChunk(log_time, log_time)
         offset = chunk.size
+        n = len(data)
         parts = chunk.parts
-        parts.append(_MESSAGE_HEAD.pack(_MESSAGE_OPCODE, _MESSAGE_FIXED + len(data), channel_id,
+        parts.append(_MESSAGE_HEAD.pack(_MESSAGE_OPCODE, _MESSAGE_FIXED + n, channel_id,
                                         sequence & 0xFFFFFFFF, log_time, log_time))
         # bytes are kept as they are (immutable); anything else is copied now
         parts.append(data if type(data) is bytes else bytes(data))
-        chunk.size = size = offset + _MESSAGE_HEAD.size + len(data)
+        chunk.size = size = offset + _MESSAGE_HEAD_SIZE + n
         entries = chunk.index.get(channel_id)
         if entries is None:
             entries = chunk.index[channel_id] = []
-        entries.append(log_time)
-        entries.append(offset)
-        if chunk.count == 0:
-            chunk.start = chunk.end = log_time
+        entries += (log_time, offset)
+        if log_time > chunk.end:
+            chunk.end = log_time
         elif log_time < chunk.start:
             chunk.start = log_time
-        elif log_time > chunk.end:
-            chunk.end = log_time
-        chunk.count += 1
-        self._counts[channel_id] += 1
         return size
 
     def add_metadata(self, name: str, data: dict[str, str]) -> None:
@@ -155,7 +152,7 @@ class StreamChunkWriter:
     # --- chunks --------------------------------------------------------------------------
     def streams(self) -> list[str]:
         """The streams that have an open chunk with messages."""
-        return [s for s, c in self._chunks.items() if c.count]
+        return [s for s, c in self._chunks.items() if c.parts]
 
     def close_chunk(self, stream: str) -> bool:
         """Write ``stream``'s open chunk and its message indexes, hand them to the OS; return
@@ -187,7 +184,7 @@ class StreamChunkWriter:
         taken = []
         for stream in list(self._chunks) if streams is None else streams:
             chunk = self._chunks.pop(stream, None)
-            if chunk is not None and chunk.count:
+            if chunk is not None and chunk.parts:
                 taken.append(chunk)
         return taken
 
@@ -206,8 +203,11 @@ class StreamChunkWriter:
             return 0
         self._out.write(blobs[0] if len(blobs) == 1 else b''.join(blobs))
         self._out.flush()
+        counts = self._counts
         for chunk, index in done:
             self._chunk_indexes.append(index)
+            for cid, flat in chunk.index.items():  # per chunk, not per message: the hot path
+                counts[cid] += len(flat) // 2
             if self._start_time is None or chunk.start < self._start_time:
                 self._start_time = chunk.start
             self._end_time = max(self._end_time, chunk.end)

@@ -43,6 +43,14 @@ class GapCounter:
     off_grid: int = 0
     holes: list[tuple[int, int]] = field(default_factory=list)
     max_holes: int = 20
+    #: the stamp that continues the grid without a hole: ``last_ns`` + the period, while
+    #: ``last_ns`` is on a period grid (``feed``'s fast path), else None
+    _next_ns: int | None = field(default=None, init=False, repr=False, compare=False)
+
+    def _follow(self, t_ns: int, on_grid: bool) -> None:
+        """``t_ns`` [ns] is the newest stamp now: set the stamp that would follow it."""
+        self._next_ns = t_ns + self.spec.period_ns if on_grid and self.spec.grid == 'period' \
+            else None
 
     def _index(self, t_ns: int) -> int | None:
         """Grid index of ``t_ns`` or None when it is off the grid."""
@@ -55,11 +63,17 @@ class GapCounter:
     def feed(self, t_ns: int) -> int:
         """Account for one stamp [ns]; return the messages missing just before it."""
         self.count += 1
+        if t_ns == self._next_ns:  # the next grid point: the recorder's case, ~1 kHz per topic
+            self.last_ns = t_ns
+            self._next_ns = t_ns + self.spec.period_ns
+            return 0
         prev = self.last_ns
         if prev is None:
             self.first_ns = self.last_ns = t_ns
-            if self.spec.grid != 'none' and self._index(t_ns) is None:
+            on_grid = self.spec.grid == 'none' or self._index(t_ns) is not None
+            if not on_grid:
                 self.off_grid += 1
+            self._follow(t_ns, on_grid)
             return 0
         if t_ns < prev or (t_ns == prev and self.spec.grid != 'none'):
             # a topic without a grid (unstamped, logged at the newest /clock) may repeat a stamp
@@ -69,6 +83,7 @@ class GapCounter:
         if self.spec.grid == 'none':
             return 0
         i, j = self._index(prev), self._index(t_ns)
+        self._follow(t_ns, j is not None)
         if j is None:
             self.off_grid += 1
             return 0

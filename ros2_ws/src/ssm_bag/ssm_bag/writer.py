@@ -225,16 +225,17 @@ class BagWriter:
             self._check_open()
         size = self._mcap.add_message(rec.stream, rec.channel_id, t_ns, data, rec.count)
         rec.count += 1
-        if rec.first_ns is None:
-            rec.first_ns = t_ns
-        if rec.last_ns is None or t_ns > rec.last_ns:
+        last = rec.last_ns
+        if last is None:
+            rec.first_ns = rec.last_ns = t_ns
+        elif t_ns > last:
             rec.last_ns = t_ns
-        if self._pending_since is None:
+        pending = self._pending_since
+        if pending is None:
             self._pending_since = self._wall()
-        if size >= self._max_bytes:
-            self.flush()
-        else:
-            self.maybe_flush()
+        if size >= self._max_bytes or (pending is not None and
+                                       self._wall() - pending >= self._max_age):
+            self.flush()  # a full chunk, or the oldest message is max_chunk_age_s old
 
     def maybe_flush(self) -> bool:
         """Flush (see ``flush``) if the oldest unflushed message is older than

@@ -14,9 +14,9 @@ import time
 from pathlib import Path
 from typing import Callable
 
-from ssm_bag.cdr import stamp_ns
 from ssm_bag.gaps import GapCounter
 from ssm_bag.writer import REPORT_NAME, BagWriter, TopicRecord
+from ssm_common.raw_cdr import clock_ns
 from ssm_common.topics import NS_PER_MS, expected_count
 from ssm_recorder.core.params import RecorderParams
 
@@ -52,6 +52,11 @@ class RecorderCore:
         self._streams: dict[str, int | None] = {
             n: None for n, s in self.specs.items()
             if s.grid == 'period' and s.period_ns == NS_PER_MS and not s.latched}
+        #: per topic, what ``on_message`` needs of it in one tuple (one lookup per message):
+        #: its record, its gap counter, whether it is logged at the newest /clock, whether
+        #: it is /clock, whether it is a 1 kHz stream that lockstep progress waits for
+        self._route = {n: (self._records[n], self.gaps[n], s.stamp == 'last_clock',
+                           n == '/clock', n in self._streams) for n, s in self.specs.items()}
         self.progress_ns: int | None = None  # newest progress handed out
         self._next_progress_k = 0
         self.errors: dict[str, int] = {}
@@ -65,32 +70,34 @@ class RecorderCore:
         Returns:
             the sim time [ns] to publish as progress now, or None.
         """
-        spec = self.specs[topic]
-        progress = None
-        try:
-            if spec.stamp == 'last_clock':
-                t = self.last_clock_ns or 0
-            else:
-                t = stamp_ns(data)
-        except Exception:  # undecodable stamp: count it, never crash the recording
-            self.errors[topic] = self.errors.get(topic, 0) + 1
+        rec, gaps, at_last_clock, is_clock, is_stream = self._route[topic]
+        if at_last_clock:
             t = self.last_clock_ns or 0
-        if topic == '/clock' and (self.last_clock_ns is None or t > self.last_clock_ns):
+        else:
+            try:
+                t = clock_ns(data)
+            except Exception:  # undecodable stamp: count it, never crash the recording
+                self.errors[topic] = self.errors.get(topic, 0) + 1
+                t = self.last_clock_ns or 0
+        if is_clock and (self.last_clock_ns is None or t > self.last_clock_ns):
             self.last_clock_ns = t
         self.last_log_ns = t
-        self.writer.write(self._records[topic], t, data)
-        self.gaps[topic].feed(t)
-        if topic in self._streams:
-            newest = self._streams[topic]
-            if newest is None or t > newest:
-                self._streams[topic] = t
-                # consumed_ns() <= t: below the next progress step there is nothing to report
-                consumed = (self.consumed_ns() if t // NS_PER_MS >= self._next_progress_k
-                            else None)
-                if consumed is not None and consumed // NS_PER_MS >= self._next_progress_k:
-                    period = self.params.progress_period_steps
-                    self._next_progress_k = (consumed // NS_PER_MS // period + 1) * period
-                    self.progress_ns = progress = consumed
+        self.writer.write(rec, t, data)
+        gaps.feed(t)
+        if not is_stream:
+            return None
+        progress = None
+        streams = self._streams
+        newest = streams[topic]
+        if newest is None or t > newest:
+            streams[topic] = t
+            # consumed_ns() <= t: below the next progress step there is nothing to report
+            consumed = (self.consumed_ns() if t // NS_PER_MS >= self._next_progress_k
+                        else None)
+            if consumed is not None and consumed // NS_PER_MS >= self._next_progress_k:
+                period = self.params.progress_period_steps
+                self._next_progress_k = (consumed // NS_PER_MS // period + 1) * period
+                self.progress_ns = progress = consumed
         return progress
 
     def consumed_ns(self) -> int | None:
