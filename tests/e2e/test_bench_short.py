@@ -31,10 +31,13 @@ FIGURES = {
                'cpu_per_sim_s_no_record', 'recorder_cpu_per_sim_s', 'rtf_record_own',
                'rtf_ratio_own', 'cpu_per_sim_s_record_own', 'recorder_cpu_per_sim_s_own',
                'bag_mb_per_sim_s'),
+    # record_cost's share_* figures appear only when recording cost something measurable
     'record_cost': ('rtf_record', 'rtf_no_record', 'rtf_no_image', 'rtf_plant_only',
                     'cost_s_per_sim_s_record', 'cost_s_per_sim_s_no_image',
                     'cost_s_per_sim_s_plant_only', 'rtf_ratio', 'rtf_ratio_no_image',
-                    'cpu_ratio', 'recording_cpu_per_sim_s'),  # share_*: only when it cost
+                    'cpu_ratio', 'recording_cpu_per_sim_s', 'recording_cpu_plant_main',
+                    'recording_cpu_plant_dds', 'recording_cpu_plant_bag_flush',
+                    'recording_cpu_plant_other', 'recording_cpu_other_processes'),
     'analysis': ('wall_s', 'cpu_s', 'wall_per_sim_s', 'data_cpu_s', 'load_cpu_s',
                  'read_floor_cpu_s'),
     'e2e': ('e2e_wall_s', 'stepping_wall_s', 'graph_wall_s', 'startup_and_stop_s',

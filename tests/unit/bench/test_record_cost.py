@@ -84,3 +84,51 @@ def test_recording_that_costs_nothing_gives_no_shares(tmp_path, monkeypatch):
     fig = pipeline.record_cost_figures(tmp_path, 1.0)
     assert fig['rtf_ratio'] == 1.0 and fig['cost_s_per_sim_s_record'] == 0.0
     assert pipeline.record_cost_shares(_summary(record=0.0, no_image=0.01, plant_only=0.0)) == {}
+
+
+def test_recording_cpu_is_split_by_process_and_thread_kind():
+    # 10 sim s each; the plant's process hosts the recorder only when recording
+    record = {'sim_s': 10.0, 'cpu_threads_s': {
+        'vehicle_sim+recorder': {'main': 6.0, 'dds': 1.0, 'bag_flush': 0.5, 'other': 0.1},
+        'camera': {'main': 4.0, 'dds': 0.6}, 'controller': {'main': 4.2}}}
+    bare = {'sim_s': 10.0, 'cpu_threads_s': {
+        'vehicle_sim': {'main': 5.0, 'dds': 0.8, 'other': 0.1},
+        'camera': {'main': 4.0, 'dds': 0.5}, 'controller': {'main': 4.0}}}
+    split = pipeline.recording_cpu_split(record, bare)
+    assert set(split) == {f'recording_cpu_{k}' for k in pipeline.CPU_SPLIT}
+    assert split['recording_cpu_plant_main'] == pytest.approx(0.1)
+    assert split['recording_cpu_plant_dds'] == pytest.approx(0.02)
+    assert split['recording_cpu_plant_bag_flush'] == pytest.approx(0.05)
+    assert split['recording_cpu_plant_other'] == pytest.approx(0.0)
+    assert split['recording_cpu_other_processes'] == pytest.approx(0.03)
+    assert pipeline.recording_cpu_split(record, {'sim_s': 0.0}) == {}
+
+
+def test_thread_kinds_and_this_process_threads():
+    import os
+    import threading
+    import time
+
+    from ssm_bag.flush_thread import FlushThread
+    assert graph_run.thread_kind('python', True) == 'main'
+    assert graph_run.thread_kind('dds.shm.7415', False) == 'dds'
+    assert graph_run.thread_kind('flush bag_0.mca', False) == 'bag_flush'  # comm: 15 chars
+    assert graph_run.thread_kind('camera', False) == 'other'
+    # a bag's flush thread, kept busy, is counted under its kind (it names its OS thread)
+    stop = threading.Event()
+    flusher = FlushThread('flush bag_0.mcap')
+    flusher.submit(lambda: [None for _ in iter(stop.is_set, True)])
+    deadline = time.monotonic() + 20.0
+    try:
+        def flush_cpu() -> float:
+            return graph_run.by_kind(graph_run._thread_cpu_s(os.getpid())).get('bag_flush', 0.0)
+        while flush_cpu() < 0.02:
+            assert time.monotonic() < deadline, graph_run._thread_cpu_s(os.getpid())
+            time.sleep(0.01)
+        seen = graph_run._thread_cpu_s(os.getpid())
+    finally:
+        stop.set()
+        flusher.stop()
+    kinds = graph_run.by_kind(graph_run._thread_cpu_s(os.getpid()))
+    assert kinds['main'] > 0 and 'bag_flush' not in kinds  # it has ended: no live thread
+    assert sum(1 for kind, _ in seen.values() if kind == 'bag_flush') == 1

@@ -28,6 +28,18 @@ import threading
 from typing import Callable
 
 
+def _name_os_thread(name: str) -> None:
+    """Give the calling thread ``name`` (its first 15 bytes) in the kernel too, so that
+    ``top -H``, ``perf`` and ``/proc/PID/task/*/comm`` show it (Python 3.11 names only its
+    own ``threading`` object); best effort: where ``prctl`` is missing the name stays."""
+    try:
+        import ctypes
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(15, name.encode()[:15], 0, 0, 0)  # PR_SET_NAME
+    except (OSError, AttributeError):
+        pass
+
+
 class FlushThread:
     """A daemon thread that runs submitted writes one after another (see the module doc).
 
@@ -42,6 +54,7 @@ class FlushThread:
         self._thread.start()
 
     def _run(self) -> None:
+        _name_os_thread(self._thread.name)
         while True:
             task = self._tasks.get()
             try:

@@ -2,7 +2,8 @@
 
 Per run: the plant's own figures (its ``run stats:`` JSON log line: sim time, wall time from
 "graph ready" to the last step, late steps, lag), CPU seconds of every node process (sampled
-from ``/proc/<pid>/stat`` while it runs), and the recording report (messages per topic
+from ``/proc/<pid>/stat`` while it runs) and of its threads by kind (``/proc/<pid>/task``),
+and the recording report (messages per topic
 against the expected count).
 """
 from __future__ import annotations
@@ -48,6 +49,48 @@ def _children(ppid: int) -> dict[int, str]:
     return found
 
 
+def thread_kind(comm: str, main: bool) -> str:
+    """The group a thread's CPU is reported in: ``main`` (the process's Python and, with
+    rclpy's executors, its callbacks), ``dds`` (Fast DDS's own threads: receive, events,
+    discovery), ``bag_flush`` (``ssm_bag.flush_thread``: chunk compression and writes),
+    ``other`` (anything else)."""
+    if main:
+        return 'main'
+    if comm.startswith('dds.'):
+        return 'dds'
+    if comm.startswith('flush '):
+        return 'bag_flush'
+    return 'other'
+
+
+def _thread_cpu_s(pid: int) -> dict[str, tuple[str, float]]:
+    """tid -> (``thread_kind``, utime + stime [s]) of a process's live threads."""
+    found: dict[str, tuple[str, float]] = {}
+    try:
+        tids = os.listdir(f'/proc/{pid}/task')
+    except OSError:
+        return found
+    for tid in tids:
+        try:
+            with open(f'/proc/{pid}/task/{tid}/stat', 'rb') as fh:
+                stat = fh.read()
+        except OSError:
+            continue  # ended meanwhile
+        comm = stat[stat.index(b'(') + 1:stat.rindex(b')')].decode(errors='replace')
+        fields = stat[stat.rindex(b')') + 2:].split()
+        found[tid] = (thread_kind(comm, tid == str(pid)),
+                      (int(fields[11]) + int(fields[12])) / _TICKS)
+    return found
+
+
+def by_kind(threads: dict[str, tuple[str, float]]) -> dict[str, float]:
+    """CPU seconds per thread kind of ``_thread_cpu_s``-style samples."""
+    kinds: dict[str, float] = {}
+    for kind, c in threads.values():
+        kinds[kind] = kinds.get(kind, 0.0) + c
+    return kinds
+
+
 def _cpu_s(pid: int) -> float | None:
     """utime + stime [s] of a process (None once it is gone)."""
     try:
@@ -67,7 +110,9 @@ def run_graph(out: Path, duration: float, *, scenario: str = 'high_speed', realt
 
     Keys: ``exit_code``, ``launcher_wall_s`` (whole command incl. start-up), the plant stats
     (``sim_s``, ``wall_s``, ``rtf``, ``late_steps``, ``steps_over_2ms``, ``worst_lag_ms``),
-    ``cpu_s`` per node, ``counts`` and ``expected`` per 1 kHz topic, ``missing_frames``.
+    ``cpu_s`` per node, ``cpu_threads_s`` per node and ``thread_kind`` (each thread at its
+    last sample, at most 0.1 s before it ended), ``counts`` and ``expected`` per 1 kHz topic,
+    ``missing_frames``.
     """
     argv = [sys.executable, '-m', 'ssm_bringup.launcher', '--quiet', '--no-analysis',
             '--scenario', scenario, '--duration', str(duration), '--out', str(out)]
@@ -82,6 +127,7 @@ def run_graph(out: Path, duration: float, *, scenario: str = 'high_speed', realt
     proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             stdin=subprocess.DEVNULL, env={**os.environ, **(env or {})})
     cpu: dict[str, float] = {}
+    threads: dict[str, dict[str, tuple[str, float]]] = {}  # node -> tid -> its last sample
     pids: dict[int, str] = {}
     deadline = t0 + (timeout or 120.0 + 30.0 * duration)
     while proc.poll() is None:
@@ -93,11 +139,16 @@ def run_graph(out: Path, duration: float, *, scenario: str = 'high_speed', realt
             c = _cpu_s(pid)
             if c is not None:
                 cpu[name] = c
+                # a thread's last sample is kept after it ends (DDS's end before main)
+                threads.setdefault(name, {}).update(_thread_cpu_s(pid))
         time.sleep(0.1)
     stdout, stderr = proc.communicate(timeout=60)
     wall = time.monotonic() - t0
     result: dict = {'exit_code': proc.returncode, 'launcher_wall_s': round(wall, 3),
                     'cpu_s': {k: round(v, 2) for k, v in sorted(cpu.items())},
+                    'cpu_threads_s': {name: {kind: round(c, 2) for kind, c in
+                                             sorted(by_kind(tids).items())}
+                                      for name, tids in sorted(threads.items())},
                     'argv': argv[1:]}
     if proc.returncode != 0:
         result['error'] = (stderr or b'').decode(errors='replace')[-2000:]

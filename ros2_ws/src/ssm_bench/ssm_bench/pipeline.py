@@ -116,8 +116,9 @@ def record_cost_figures(out: Path, duration: float, flip: bool = False,
     adds per sim second (``1/rtf - 1/rtf_no_record``, of this repetition); ``rtf_ratio`` and
     ``rtf_ratio_no_image`` against ``--no-record``; ``cpu_ratio``, the graph's CPU per sim
     second without recording over with it: the RTF ratio a graph bound by its CPU would
-    show; ``recording_cpu_per_sim_s``, the CPU seconds recording adds. The shares of the
-    three groups come from the medians of the costs (``record_cost_shares``).
+    show; ``recording_cpu_per_sim_s``, the CPU seconds recording adds, and where
+    (``recording_cpu_split``). The shares of the three groups come from the medians of the
+    costs (``record_cost_shares``).
     """
     flags = {'record': [], 'no_record': ['--no-record'],
              **{name: _topics_arg(topics) for name, topics in cost_topics().items()}}
@@ -136,7 +137,36 @@ def record_cost_figures(out: Path, duration: float, flip: bool = False,
                 'rtf_ratio_no_image': rtf['no_image'] / rtf['no_record'],
                 'cpu_ratio': cpu['no_record'] / cpu['record'] if cpu['record'] else 0.0,
                 'recording_cpu_per_sim_s': cpu['record'] - cpu['no_record']})
+    fig.update(recording_cpu_split(done['record'], done['no_record']))
     return fig
+
+
+#: where ``record_cost`` reports recording's CPU: the plant's process (which hosts the
+#: recorder) by thread kind (``graph_run.thread_kind``), and every other process together
+CPU_SPLIT = ('plant_main', 'plant_dds', 'plant_bag_flush', 'plant_other', 'other_processes')
+
+
+def recording_cpu_split(record: dict, no_record: dict) -> dict[str, float]:
+    """CPU seconds per sim second that recording adds, by where they are spent: the
+    ``recording_cpu_`` + ``CPU_SPLIT`` figures, each ``record`` minus ``no_record``
+    (``run_graph`` results). The plant's process is the node name starting with
+    ``vehicle_sim`` (``vehicle_sim+recorder`` when it hosts the recorder)."""
+    def split(r: dict) -> dict[str, float]:
+        sim = r.get('sim_s') or 0.0
+        if not sim:
+            return {}
+        out = dict.fromkeys(CPU_SPLIT, 0.0)
+        for name, kinds in r.get('cpu_threads_s', {}).items():
+            if name.startswith('vehicle_sim'):
+                for kind, c in kinds.items():
+                    out[f'plant_{kind}'] += c / sim
+            else:
+                out['other_processes'] += sum(kinds.values()) / sim
+        return out
+    a, b = split(record), split(no_record)
+    if not a or not b:
+        return {}
+    return {f'recording_cpu_{k}': a[k] - b[k] for k in CPU_SPLIT}
 
 
 def record_cost_shares(figures: dict[str, dict]) -> dict[str, dict]:
