@@ -10,7 +10,7 @@ from rclpy.serialization import serialize_message
 
 import ssm_bag as bag
 from ssm_bag.writer import BagWriter
-from ssm_bag.cdr import stamp_ns
+from ssm_common.raw_cdr import clock_ns as stamp_ns
 from ssm_bag.errors import (BagNotFoundError, BagWriteError, MetadataMissingError,
                               TopicNotFoundError)
 from ssm_common.topics import TOPICS

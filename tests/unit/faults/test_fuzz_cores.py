@@ -29,8 +29,7 @@ from ssm_controller.core.params import ControllerParams
 from ssm_controller.core.session import image_array
 from ssm_mocap.core import MocapEmulator, MocapError, MocapParams
 from ssm_bringup import scenario as scn
-from ssm_bag.cdr import stamp_ns
-from ssm_bag.errors import BagError
+from ssm_common.raw_cdr import CdrDecodeError, clock_ns
 from ssm_vehicle_sim.core.errors import CommandError, SimError
 from ssm_vehicle_sim.core.params import VehicleSimParams
 from ssm_vehicle_sim.core.plant import Plant
@@ -209,10 +208,11 @@ def test_renderer_gives_a_128x128_frame_or_its_error(x, y, theta, arm):
 # --- CDR stamps and scenario files --------------------------------------------------------------
 @FUZZ
 @given(data=st.binary(max_size=40))
-def test_cdr_stamp_reading_raises_only_its_bag_error(data):
+def test_cdr_stamp_reading_raises_only_its_decode_error(data):
+    # the recorder's stamp reader: a bad message is counted, never a crash of another kind
     try:
-        t = stamp_ns(data)
-    except BagError:
+        t = clock_ns(data)
+    except CdrDecodeError:
         return
     assert isinstance(t, int)
 
