@@ -26,8 +26,9 @@ def _recording(extra: list[str]) -> str:
 def runs(monkeypatch):
     calls = []
 
-    def fake_run_graph(out, duration, *, extra=None, **_kw):
+    def fake_run_graph(out, duration, *, extra=None, threads=False, **_kw):
         name = _recording(list(extra or []))
+        assert threads, 'record_cost needs the per-thread CPU (recording_cpu_split)'
         calls.append((out.name, name))
         rtf, cpu = FAKE[name]
         return {'exit_code': 0, 'rtf': rtf, 'sim_s': 10.0, 'wall_s': 10.0 / rtf,

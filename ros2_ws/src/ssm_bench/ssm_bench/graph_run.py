@@ -77,9 +77,7 @@ def _thread_cpu_s(pid: int) -> dict[str, tuple[str, float]]:
         except OSError:
             continue  # ended meanwhile
         comm = stat[stat.index(b'(') + 1:stat.rindex(b')')].decode(errors='replace')
-        fields = stat[stat.rindex(b')') + 2:].split()
-        found[tid] = (thread_kind(comm, tid == str(pid)),
-                      (int(fields[11]) + int(fields[12])) / _TICKS)
+        found[tid] = (thread_kind(comm, tid == str(pid)), _stat_cpu_s(stat))
     return found
 
 
@@ -91,28 +89,33 @@ def by_kind(threads: dict[str, tuple[str, float]]) -> dict[str, float]:
     return kinds
 
 
-def _cpu_s(pid: int) -> float | None:
-    """utime + stime [s] of a process (None once it is gone)."""
-    try:
-        with open(f'/proc/{pid}/stat', 'rb') as fh:
-            stat = fh.read()
-    except OSError:
-        return None
+def _stat_cpu_s(stat: bytes) -> float:
+    """utime + stime [s] of a ``/proc/.../stat`` line (a process's or a thread's)."""
     fields = stat[stat.rindex(b')') + 2:].split()
     return (int(fields[11]) + int(fields[12])) / _TICKS
 
 
+def _cpu_s(pid: int) -> float | None:
+    """utime + stime [s] of a process (None once it is gone)."""
+    try:
+        with open(f'/proc/{pid}/stat', 'rb') as fh:
+            return _stat_cpu_s(fh.read())
+    except OSError:
+        return None
+
 
 def run_graph(out: Path, duration: float, *, scenario: str = 'high_speed', realtime: bool = False,
               compose: bool = False, seed: int | None = 1, extra: list[str] | None = None,
-              timeout: float | None = None, env: dict[str, str] | None = None) -> dict:
+              timeout: float | None = None, env: dict[str, str] | None = None,
+              threads: bool = False) -> dict:
     """Run the launcher once (recording, no analysis); return its figures.
 
     Keys: ``exit_code``, ``launcher_wall_s`` (whole command incl. start-up), the plant stats
     (``sim_s``, ``wall_s``, ``rtf``, ``late_steps``, ``steps_over_2ms``, ``worst_lag_ms``),
-    ``cpu_s`` per node, ``cpu_threads_s`` per node and ``thread_kind`` (each thread at its
-    last sample, at most 0.1 s before it ended), ``counts`` and ``expected`` per 1 kHz topic,
-    ``missing_frames``.
+    ``cpu_s`` per node, with ``threads`` also ``cpu_threads_s`` per node and
+    ``thread_kind`` (each thread at its last sample, at most 0.1 s before it ended; off by
+    default, since reading every thread's stat 10 times a second takes CPU from the graph
+    being measured), ``counts`` and ``expected`` per 1 kHz topic, ``missing_frames``.
     """
     argv = [sys.executable, '-m', 'ssm_bringup.launcher', '--quiet', '--no-analysis',
             '--scenario', scenario, '--duration', str(duration), '--out', str(out)]
@@ -127,7 +130,7 @@ def run_graph(out: Path, duration: float, *, scenario: str = 'high_speed', realt
     proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             stdin=subprocess.DEVNULL, env={**os.environ, **(env or {})})
     cpu: dict[str, float] = {}
-    threads: dict[str, dict[str, tuple[str, float]]] = {}  # node -> tid -> its last sample
+    by_thread: dict[str, dict[str, tuple[str, float]]] = {}  # node -> tid -> last sample
     pids: dict[int, str] = {}
     deadline = t0 + (timeout or 120.0 + 30.0 * duration)
     while proc.poll() is None:
@@ -139,17 +142,18 @@ def run_graph(out: Path, duration: float, *, scenario: str = 'high_speed', realt
             c = _cpu_s(pid)
             if c is not None:
                 cpu[name] = c
-                # a thread's last sample is kept after it ends (DDS's end before main)
-                threads.setdefault(name, {}).update(_thread_cpu_s(pid))
+                if threads:  # a thread's last sample stays after it ends (DDS's do first)
+                    by_thread.setdefault(name, {}).update(_thread_cpu_s(pid))
         time.sleep(0.1)
     stdout, stderr = proc.communicate(timeout=60)
     wall = time.monotonic() - t0
     result: dict = {'exit_code': proc.returncode, 'launcher_wall_s': round(wall, 3),
                     'cpu_s': {k: round(v, 2) for k, v in sorted(cpu.items())},
-                    'cpu_threads_s': {name: {kind: round(c, 2) for kind, c in
-                                             sorted(by_kind(tids).items())}
-                                      for name, tids in sorted(threads.items())},
                     'argv': argv[1:]}
+    if threads:
+        result['cpu_threads_s'] = {name: {kind: round(c, 2) for kind, c in
+                                          sorted(by_kind(tids).items())}
+                                   for name, tids in sorted(by_thread.items())}
     if proc.returncode != 0:
         result['error'] = (stderr or b'').decode(errors='replace')[-2000:]
     stats = plant_stats(out / 'logs' / 'vehicle_sim.log')

@@ -123,7 +123,7 @@ def record_cost_figures(out: Path, duration: float, flip: bool = False,
     flags = {'record': [], 'no_record': ['--no-record'],
              **{name: _topics_arg(topics) for name, topics in cost_topics().items()}}
     done = runs_in_turn(out, duration, {name: flags[name] for name in COST_RECORDINGS}, flip,
-                        launch)
+                        {**launch, 'threads': True})  # for recording_cpu_split
     if done is None:
         return None
     rtf = {name: r['rtf'] for name, r in done.items()}
