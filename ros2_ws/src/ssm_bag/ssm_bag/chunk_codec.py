@@ -49,6 +49,12 @@ def crc32(data: bytes | memoryview, value: int = 0) -> int:
     return zlib_ng.crc32(data, value)
 
 
+def _joined(parts: list[bytes]) -> tuple[bytes, int]:
+    """The parts joined, and their CRC-32."""
+    raw = b''.join(parts)
+    return raw, zlib_ng.crc32(raw)
+
+
 def encoder(name: str) -> tuple[str, Encoder]:
     """The MCAP compression string and the encoder of ``name`` (one of ``COMPRESSIONS``).
 
@@ -62,8 +68,8 @@ def encoder(name: str) -> tuple[str, Encoder]:
 
         def zstd(parts: list[bytes], size: int) -> tuple[bytes, int]:
             if size < STREAM_MIN_PART * len(parts):  # many small parts: one join is cheaper
-                raw = b''.join(parts)
-                return compress(raw), zlib_ng.crc32(raw)
+                raw, crc = _joined(parts)
+                return compress(raw), crc
             stream = compressor.compressobj(size=size)
             feed = stream.compress
             out = []
@@ -80,12 +86,9 @@ def encoder(name: str) -> tuple[str, Encoder]:
         import lz4.frame
 
         def lz4_frame(parts: list[bytes], size: int) -> tuple[bytes, int]:
-            raw = b''.join(parts)
-            return lz4.frame.compress(raw), zlib_ng.crc32(raw)
+            raw, crc = _joined(parts)
+            return lz4.frame.compress(raw), crc
         return 'lz4', lz4_frame
     if name == 'none':
-        def plain(parts: list[bytes], size: int) -> tuple[bytes, int]:
-            raw = b''.join(parts)
-            return raw, zlib_ng.crc32(raw)
-        return '', plain
+        return '', lambda parts, size: _joined(parts)
     raise ValueError(f'compression {name!r} is not one of {", ".join(COMPRESSIONS)}')
