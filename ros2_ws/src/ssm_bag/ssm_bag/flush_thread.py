@@ -4,11 +4,12 @@ Why: closing a chunk costs its compression, its CRC and the write (about 1 ms of
 1 MiB camera chunk that fills every 64 steps at 1 kHz, and 1-4 ms of wall time on a busy
 2-core machine). Done in the thread that receives the messages, that time blocks it; with
 the recorder in the plant's process (``./scripts/run``'s default), it blocked the plant, and
-with it the whole lockstep loop, every 64 steps. zstd, lz4, ``zlib.crc32`` and the file write
-release the GIL, so in a thread of their own they run beside the plant's Python (rosbag2's
-compressing writer moves compression off the recording thread too). Hand-written because
-the standard library's ``concurrent.futures`` would give a result object per chunk that
-nobody waits on, and the writer needs a first-error latch and an ordered drain instead.
+with it the whole lockstep loop, every 64 steps. zstd, lz4, zlib-ng's CRC-32
+(``ssm_bag.chunk_codec``) and the file write release the GIL, so in a thread of their own
+they run beside the plant's Python (rosbag2's compressing writer moves compression off the
+recording thread too). Hand-written because the standard library's ``concurrent.futures``
+would give a result object per chunk that nobody waits on, and the writer needs a
+first-error latch and an ordered drain instead.
 
 Semantics:
 
