@@ -10,6 +10,8 @@ Each ratio is taken against the same repetition's ``bare`` run.
 
 A variant is a name and the extra launcher arguments it runs with. ``--env`` adds
 environment variables per variant: the ``SSM_EXP_*`` switches of ``variants.patch``.
+The bench's ``ssm_bench.pipeline.runs_in_turn`` does the same turn, but it gives every run
+one environment and drops a whole repetition when one run fails; hence this loop.
 """
 from __future__ import annotations
 
