@@ -104,7 +104,7 @@ _ssm_colcon() {
 _ssm_build() {
   # Build inputs: every file of the packages except Python modules (symlinked) and caches.
   local files stamp want
-  files=$(cd "$SSM_WS/src" && find . -type f ! -name '*.py' ! -path '*/__pycache__/*' ! -path '*.egg-info*' | LC_ALL=C sort)
+  files=$(cd "$SSM_WS/src" && find . -type f ! -name '*.py' ! -name "*.so" ! -path '*/__pycache__/*' ! -path '*.egg-info*' | LC_ALL=C sort)
   want=$(cd "$SSM_WS/src" && { echo "$files"; echo "$files" | xargs -r sha256sum; find . -name '*.py' ! -path '*/__pycache__/*' | LC_ALL=C sort; } | sha256sum | cut -d' ' -f1)
   stamp="$SSM_WS/install/.ssm-build"
   if [[ -f "$stamp" && "$(cat "$stamp")" == "$want" && -f "$SSM_WS/install/setup.bash" ]]; then

@@ -22,7 +22,7 @@ from __future__ import annotations
 import struct
 from collections import defaultdict
 from dataclasses import dataclass, field
-from typing import BinaryIO
+from typing import BinaryIO, NamedTuple
 
 from mcap.data_stream import RecordBuilder
 from mcap.opcode import Opcode
@@ -68,6 +68,21 @@ class _OpenChunk:
     size: int = 0
     #: channel id -> its message index as a flat list: log time, offset, log time, ...
     index: dict[int, list[int]] = field(default_factory=dict)
+
+
+class ClosedChunk(NamedTuple):
+    """A closed chunk ready to be framed: its records and their message indexes.
+
+    ``parts`` are the records as ``bytes`` (one buffer from the native recorder, a list of
+    heads and payloads from ``_OpenChunk``); ``indexes`` holds, per channel in the order of
+    its first message in the chunk, the channel id, its message count and its message index
+    record (``message_index_record``)."""
+
+    start: int
+    end: int
+    size: int
+    parts: list[bytes]
+    indexes: list[tuple[int, int, bytes]]
 
 
 class StreamChunkWriter:
@@ -191,9 +206,18 @@ class StreamChunkWriter:
     def write_detached(self, chunks: list[_OpenChunk]) -> int:
         """Compress and frame ``chunks`` (from ``detach``), write them in one ``write`` and
         hand them to the OS; return how many were written. Only one thread may write."""
+        return self.write_closed([
+            ClosedChunk(c.start, c.end, c.size, c.parts,
+                        [(cid, len(flat) // 2, message_index_record(cid, flat))
+                         for cid, flat in c.index.items()]) for c in chunks])
+
+    def write_closed(self, chunks: list[ClosedChunk]) -> int:
+        """Compress and frame closed chunks, write them in one ``write`` and hand them to the
+        OS; return how many were written. Only one thread may write. (``write_detached``
+        for this writer's own chunks; the native recorder's come as ``ClosedChunk``.)"""
         pos = self._out.tell()
         blobs: list[bytes] = []
-        done: list[tuple[_OpenChunk, ChunkIndex]] = []
+        done: list[tuple[ClosedChunk, ChunkIndex]] = []
         for chunk in chunks:
             blob, index = self._chunk_records(chunk, pos)
             blobs.append(blob)
@@ -206,14 +230,14 @@ class StreamChunkWriter:
         counts = self._counts
         for chunk, index in done:
             self._chunk_indexes.append(index)
-            for cid, flat in chunk.index.items():  # per chunk, not per message: the hot path
-                counts[cid] += len(flat) // 2
+            for cid, n, _record in chunk.indexes:  # per chunk, not per message: the hot path
+                counts[cid] += n
             if self._start_time is None or chunk.start < self._start_time:
                 self._start_time = chunk.start
             self._end_time = max(self._end_time, chunk.end)
         return len(blobs)
 
-    def _chunk_records(self, chunk: _OpenChunk, start: int) -> tuple[bytes, ChunkIndex]:
+    def _chunk_records(self, chunk: ClosedChunk, start: int) -> tuple[bytes, ChunkIndex]:
         """The Chunk record and its message indexes as written at file offset ``start``."""
         data, crc = self._encode(chunk.parts, chunk.size)
         rb = RecordBuilder()
@@ -224,10 +248,10 @@ class StreamChunkWriter:
         pieces = [rb.end()]
         offsets = {}
         total = chunk_length
-        for cid, flat in chunk.index.items():
+        for cid, _n, record in chunk.indexes:
             offsets[cid] = start + total
-            pieces.append(message_index_record(cid, flat))
-            total += len(pieces[-1])
+            pieces.append(record)
+            total += len(record)
         index = ChunkIndex(
             message_start_time=chunk.start, message_end_time=chunk.end,
             chunk_start_offset=start, chunk_length=chunk_length,

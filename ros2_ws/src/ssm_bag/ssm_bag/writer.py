@@ -33,7 +33,7 @@ from typing import TYPE_CHECKING, Any, Callable, Iterable, Literal
 import yaml
 
 from ssm_bag.chunk_codec import COMPRESSIONS
-from ssm_bag.chunks import StreamChunkWriter
+from ssm_bag.chunks import ClosedChunk, StreamChunkWriter
 from ssm_bag.errors import BagWriteError
 from ssm_bag.flush_thread import FlushThread
 
@@ -263,7 +263,16 @@ class BagWriter:
             self._flusher.submit(lambda: self._write_chunks(chunks))
 
     def _write_chunks(self, chunks: list) -> None:
-        n = self._mcap.write_detached(chunks)
+        self._account(self._mcap.write_detached(chunks))
+
+    def write_closed(self, chunks: list[ClosedChunk]) -> None:
+        """Write chunks closed outside this writer (the native recorder's), in one write,
+        and hand them to the OS. The caller keeps ``self.topics``' counts and stamps
+        (``TopicRecord``) up to date for ``close``."""
+        self._check_open()
+        self._account(self._mcap.write_closed(chunks))
+
+    def _account(self, n: int) -> None:
         self._stream.flush()
         self.flushed_bytes = self._stream.tell()
         self.chunks_flushed += n
@@ -286,6 +295,7 @@ class BagWriter:
         if self._flusher is not None:
             self._flusher.stop()
             self._flusher.raise_error()
+        self._write_chunks(self._mcap.detach())  # the open chunks, counted in chunks_flushed
         meta = metadata_dict(self.mcap_path.name, self.topics.values(), self.custom_data)
         self._mcap.add_metadata('rosbag2', {'serialized_metadata': yaml.safe_dump(
             meta['rosbag2_bagfile_information'], sort_keys=False)})

@@ -29,6 +29,10 @@ class RecorderCore:
         wall_clock: monotonic wall clock [s] (injectable for tests).
     """
 
+    #: compress and write closed chunks in the writer's flush thread (ssm_bag.flush_thread);
+    #: the native core brings a thread of its own
+    FLUSH_IN_THREAD = True
+
     def __init__(self, params: RecorderParams,
                  wall_clock: Callable[[], float] = time.monotonic) -> None:
         self.params = params
@@ -40,7 +44,7 @@ class RecorderCore:
                                 custom_data=params.custom_dict(), wall_clock=wall_clock,
                                 # compression and writes off the receiving thread, which is
                                 # the plant's in ./scripts/run (ssm_bag.flush_thread)
-                                flush_in_thread=True)
+                                flush_in_thread=self.FLUSH_IN_THREAD)
         self.specs = {s.name: s for s in params.topic_specs()}
         self._records: dict[str, TopicRecord] = {n: self.writer.add_topic(s)
                                                  for n, s in self.specs.items()}
@@ -76,6 +80,8 @@ class RecorderCore:
         else:
             try:
                 t = clock_ns(data)
+                if t < 0:
+                    raise ValueError('a negative stamp cannot be an MCAP log time')
             except Exception:  # undecodable stamp: count it, never crash the recording
                 self.errors[topic] = self.errors.get(topic, 0) + 1
                 t = self.last_clock_ns or 0
