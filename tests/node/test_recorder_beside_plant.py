@@ -33,28 +33,34 @@ TOPICS = ['/clock', '/ssm/vehicle/odom', '/ssm/vehicle/joint_states', '/ssm/vehi
           '/ssm/controller/log', '/ssm/controller/state']
 
 
-def _recorder(ros_context, out):
+def _recorder(ros_context, out, native=True):
     from ssm_recorder.node import RecorderNode
     return RecorderNode(context=ros_context, parameter_overrides=[
-        Parameter('output_dir', value=str(out)), Parameter('topics', value=TOPICS)])
+        Parameter('output_dir', value=str(out)), Parameter('topics', value=TOPICS),
+        Parameter('native', value=native)])
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize('mode', ['lockstep', 'realtime'])
-def test_the_plant_hands_its_messages_to_the_recorder_without_dds(ros_context, tmp_path, mode):
+@pytest.mark.parametrize('mode,native', [('lockstep', True), ('realtime', True),
+                                         ('lockstep', False)])
+def test_the_plant_hands_its_messages_to_the_recorder_without_dds(ros_context, tmp_path, mode,
+                                                                  native):
     """Both clock modes (realtime: steps on a wall-clock timer, commands handed over as
-    they come, late or not): every state reaches the bag once, as DDS delivered it."""
+    they come, late or not) and both cores (native: the other topics taken by its C thread,
+    the hand-over a C call): every state reaches the bag once, as DDS delivered it."""
     g = Graph(ros_context, {
         'vehicle_sim': {'ros.wait_for_nodes': ['camera', 'controller', 'recorder'],
                         'ros.followers': ['/ssm/recorder/progress'],
                         'sim.duration': STEPS / 1000.0, 'sim.clock_mode': mode,
                         'sim.realtime_factor': 0.5},
         'camera': {}, 'controller': {}}, scenario='high_speed')
-    rec = _recorder(ros_context, tmp_path / 'bag')
+    rec = _recorder(ros_context, tmp_path / 'bag', native)
+    assert rec.native is native
     plant = g['vehicle_sim']
     taken = record_locally([rec, plant])
     assert taken == list(LOCAL_TOPICS)
-    subscribed = {s.topic_name for s in rec.subscriptions}
+    subscribed = rec.subscribed_topics()
+    assert subscribed == {s.topic_name for s in rec.subscriptions} or native
     assert not subscribed & set(LOCAL_TOPICS), subscribed
     assert {'/ssm/camera/image_raw', '/ssm/controller/log'} <= subscribed  # the others' topics
     wire: dict[str, list[bytes]] = {'/ssm/vehicle/odom': [], '/ssm/controller/command': []}

@@ -21,4 +21,5 @@ recorder:
     drain_timeout: 2.0
     wait_for_publishers: true
     executor: batch
+    native: true
     custom_data: ''

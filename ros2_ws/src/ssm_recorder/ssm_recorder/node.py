@@ -14,6 +14,12 @@ topic instead of two). The process's executor is
 data empty in passes at least 5 ms apart, for a fraction of the CPU rclpy's executors spend per
 message); the node itself works under any executor (``--compose`` runs it on the graph's).
 
+With ``native`` (the default, where ``ssm_recorder._native`` is built) the core is
+``NativeRecorderCore``: the topics nobody in this process hands over are taken by its C
+thread from rcl subscriptions made outside every executor (``_rclpy.Subscription``), the
+plant's hand-over is a C callable, and the progress completed on either path is published
+from C on the same publisher. A topic with a tap is delivered through rclpy as before.
+
 No progress is reported until every recorded stream (a topic with a stamp grid) has a
 matched publisher: DDS matches endpoints asynchronously, and under load a subscription
 matched after the plant had run on would miss the frames older than the publisher's
@@ -37,10 +43,14 @@ from ssm_common.msg_class import message_class
 from ssm_common.ros_params import declare_params
 from ssm_bag.errors import BagError, repair_hint
 from ssm_recorder.core import RecorderCore, RecorderParams
+from ssm_recorder.core.native import NATIVE_MISSING, NativeRecorderCore, native_available
 
 FLUSH_TIMER_S = 0.1
 UNMATCHED_LOG_PERIOD_S = 5.0  # how often a recorder still waiting for publishers says so [s]
 DRAIN_IDLE_S = 0.3  # a stop request ends the drain after this long without a message [s]
+#: the native take thread's passes are at least this far apart [us]: one wake-up per batch
+#: of messages (as ssm_common.batch_executor), well inside the plant's follower window
+TAKE_PASS_GAP_US = 2000
 
 
 
@@ -59,9 +69,16 @@ class RecorderNode(Node):
         self._stop = stop
         self.write_error: str | None = None  # set when the bag could not be written (disk full)
         self.params: RecorderParams = declare_params(self, RecorderParams)
-        self.core = RecorderCore(self.params)
+        if self.params.native and not native_available():
+            self.get_logger().warning(f'{NATIVE_MISSING}; recording with the Python core')
+        self.native = self.params.native and native_available()
+        self.core = NativeRecorderCore(self.params) if self.native else RecorderCore(self.params)
         self._progress_pub = self.create_publisher(Clock, self.params.progress_topic,
                                                    qos.stream())
+        #: native: topic -> its rcl subscription, taken by the C thread
+        self._raw: dict[str, object] = {}
+        self._sinks: set[str] = set()  # topics handed over to a C sink
+        self._taking = False
         self._progress_msg = raw_cdr.ClockWriter()
         self._draining = False
         self._taps: dict[str, list[Callable[[bytes, int], None]]] = {}
@@ -70,17 +87,71 @@ class RecorderNode(Node):
         self._t_start = time.monotonic()
         self._next_unmatched_log = self._t_start + UNMATCHED_LOG_PERIOD_S
         for spec in self.core.specs.values():
-            profile = qos.latched() if spec.latched else qos.stream()
-            sub = self.create_subscription(message_class(spec.msgtype), spec.name,
-                                           self._callback(spec.name), profile, raw=True)
-            self._subs[spec.name] = sub
+            sub = self._raw_subscription(spec.name) if self.native else \
+                self._python_subscription(spec.name)
             if spec.grid != 'none' and self.params.wait_for_publishers:
                 self._unmatched[spec.name] = sub
+        if self.native:
+            self.core.native.set_publisher(self._progress_pub.handle.pointer,
+                                           not self._unmatched)
+            self._restart_take()
         graph_guard.guard(self, [s.name for s in self.core.specs.values() if s.grid != 'none'],
                           stop.fail if stop else _raise_failure)
         self.create_timer(FLUSH_TIMER_S, self._tick)
         self.get_logger().info(f'recording {len(self.core.specs)} topics into '
                                f'{self.core.bag_dir}')
+
+    def _profile(self, topic: str):
+        return qos.latched() if self.core.specs[topic].latched else qos.stream()
+
+    def _python_subscription(self, topic: str):
+        sub = self.create_subscription(message_class(self.core.specs[topic].msgtype), topic,
+                                       self._callback(topic), self._profile(topic), raw=True)
+        self._subs[topic] = sub
+        return sub
+
+    def _raw_subscription(self, topic: str):
+        """An rcl subscription outside every executor, for the C take thread."""
+        from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+        from rclpy.type_support import check_for_type_support
+        cls = message_class(self.core.specs[topic].msgtype)
+        check_for_type_support(cls)  # what create_subscription does first
+        with self.handle:
+            raw = _rclpy.Subscription(self.handle, cls, topic,
+                                      self._profile(topic).get_c_qos_profile())
+        self._raw[topic] = raw
+        return raw
+
+    def _restart_take(self) -> None:
+        """(Re)start the C take thread on the current rcl subscriptions."""
+        self._stop_take()
+        if self._raw:
+            index = self.core.topic_index
+            self.core.native.start_take([(index[t], raw.pointer) for t, raw in self._raw.items()],
+                                        self.context.handle.pointer, TAKE_PASS_GAP_US)
+            self._taking = True
+
+    def _stop_take(self) -> None:
+        if self._taking:
+            status, _taken = self.core.native.stop_take()
+            self._taking = False
+            if status < 0:
+                self.get_logger().error(f'the native take thread stopped with error {status}')
+
+    def _destroy_raw(self) -> None:
+        self._stop_take()
+        for raw in self._raw.values():
+            raw.destroy_when_not_in_use()
+        self._raw.clear()
+
+    def destroy_node(self) -> None:
+        if self.native:
+            self._destroy_raw()
+        super().destroy_node()
+
+    def subscribed_topics(self) -> set[str]:
+        """The topics this recorder receives from DDS (through rclpy or its C thread)."""
+        return set(self._subs) | set(self._raw)
 
     def recorded_topics(self) -> tuple[str, ...]:
         """The topics this recorder subscribes to (its ``topics`` parameter)."""
@@ -99,11 +170,20 @@ class RecorderNode(Node):
                 is taken locally already.
         """
         sub = self._subs.pop(topic, None)
-        if sub is None:
+        raw = self._raw.get(topic)
+        if sub is None and raw is None:
             why = 'is handed over already' if topic in self.core.specs else 'is not recorded'
             raise KeyError(f'{topic} {why}; recorded: {", ".join(self.core.specs)}')
-        self.destroy_subscription(sub)
+        if sub is not None:
+            self.destroy_subscription(sub)
+        else:
+            self._stop_take()
+            self._raw.pop(topic).destroy_when_not_in_use()
+            self._restart_take()
         self._unmatched.pop(topic, None)  # its publisher is in this process
+        if self.native and not self._taps.get(topic):
+            self._sinks.add(topic)
+            return self.core.sink(topic)  # one C call per message, progress published in C
         return self._callback(topic)
 
     def add_tap(self, topic: str, fn: Callable[[bytes, int], None]) -> None:
@@ -114,6 +194,16 @@ class RecorderNode(Node):
         """
         if topic not in self.core.specs:
             raise KeyError(f'{topic} is not recorded; recorded: {", ".join(self.core.specs)}')
+        if topic in self._sinks:
+            raise KeyError(f'{topic} is handed over to the native recorder already; add its '
+                           'taps before take_locally')
+        if topic in self._raw:  # taps need the messages in Python: an rclpy subscription
+            self._stop_take()
+            self._raw.pop(topic).destroy_when_not_in_use()
+            sub = self._python_subscription(topic)
+            if topic in self._unmatched:
+                self._unmatched[topic] = sub
+            self._restart_take()
         self._taps.setdefault(topic, []).append(fn)
 
     def remove_taps(self) -> None:
@@ -130,6 +220,8 @@ class RecorderNode(Node):
             if not self._unmatched:
                 self.get_logger().info(f'every recorded stream has a publisher after '
                                        f'{time.monotonic() - self._t_start:.2f} s')
+                if self.native and not self._draining:
+                    self.core.native.enable_progress(True)
             elif time.monotonic() >= self._next_unmatched_log:
                 self._next_unmatched_log += UNMATCHED_LOG_PERIOD_S
                 self.get_logger().info('waiting for a publisher on ' + ', '.join(self._unmatched)
@@ -141,7 +233,16 @@ class RecorderNode(Node):
             return  # stopping: no more progress, so a lockstep plant stops producing
         if self._unmatched and not self.all_matched():
             return  # the flush timer reports it once every stream is matched
-        self._progress_pub.publish(self._progress_msg.pack(t_ns))
+        if self.native:
+            self.core.native.publish(t_ns)  # the C paths' publisher, never backwards
+        else:
+            self._progress_pub.publish(self._progress_msg.pack(t_ns))
+
+    def _stop_progress(self) -> None:
+        """No more progress, so a lockstep plant stops producing (stopping, or failed)."""
+        self._draining = True
+        if self.native:
+            self.core.native.enable_progress(False)
 
     def _tick(self) -> None:
         """Wall-clock timer: flush an old chunk; report progress the step cadence missed."""
@@ -151,6 +252,15 @@ class RecorderNode(Node):
             self.core.tick()
         except OSError as exc:
             self._write_failed(exc)
+            return
+        if self.native and self._taking and self.core.native.stats()['take_status'] < 0:
+            status = self.core.native.stats()['take_status']
+            self._taking = False
+            message = (f'the native take thread stopped (error {status}: rcl refused the wait '
+                       'set or memory ran out); restart with -p recorder.native:=false')
+            if self._stop is None:
+                raise spin.NodeFailure(message)
+            self._stop.fail(message)
             return
         if self._unmatched:
             if not self.all_matched():
@@ -189,7 +299,7 @@ class RecorderNode(Node):
         self.write_error = (f'cannot write the bag {self.core.bag_dir}: {exc.strerror or exc}; '
                             f'recording stopped at sim time '
                             f'{"-" if clock is None else f"{clock / 1e9:.3f} s"}')
-        self._draining = True  # no more progress: a lockstep plant stops producing
+        self._stop_progress()
         kept = self.core.abandon()
         self.write_error += (f'; the file is kept readable up to its last complete chunk '
                              f'({kept} B): {repair_hint(self.core.bag_dir)}')
@@ -208,7 +318,7 @@ class RecorderNode(Node):
         if self.params.drain_timeout <= 0 or not self.context.ok() or self.core.report or \
                 self.write_error is not None:
             return 0
-        self._draining = True
+        self._stop_progress()
         before = total = sum(self.core.counts.values())
         ex = SingleThreadedExecutor(context=self.context)
         ex.add_node(self)
@@ -233,12 +343,14 @@ class RecorderNode(Node):
         if drained:
             self.get_logger().info(f'drained {drained} messages after the stop request')
         try:
-            text = self.core.close()
+            text = self.core.close()  # native: stops the take thread first
         except OSError as exc:
             text = (f'bag {self.core.bag_dir} left unfinished ({exc.strerror or exc}); free some '
                     f'space, then {repair_hint(self.core.bag_dir)}')
             print(text, file=sys.stderr, flush=True)
             return text
+        if self.native:
+            self._destroy_raw()
         print(text, flush=True)
         return text
 

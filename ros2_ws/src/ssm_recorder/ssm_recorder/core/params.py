@@ -40,6 +40,10 @@ class RecorderParams:
                           'empty, passes at least 5 ms apart, the least CPU; see '
                           'ssm_common.batch_executor',
                           choices=('batch', 'events', 'single_threaded'))
+    native: bool = param(True, 'record through the C hot path (ssm_recorder._native: the other '
+                         'nodes\' topics taken from rcl in a thread without the GIL, the chunks '
+                         'built in C; the same bag, byte for byte); false, or where it is not '
+                         'built, the Python core')
     custom_data: str = param('', 'comma-separated key=value pairs for metadata.yaml '
                              'custom_data (e.g. l_f=0.075,l_r=0.15 for the analysis)')
 
