@@ -92,6 +92,33 @@ def test_the_plant_hands_its_messages_to_the_recorder_without_dds(ros_context, t
         assert recorded == received, topic  # the same bytes, in the same order
 
 
+@pytest.mark.parametrize('native', [True, False])
+def test_progress_flows_when_every_recorded_topic_is_handed_over(ros_context, tmp_path, native):
+    """Only the plant's own topics recorded (``scripts/bench``'s ``plant_only``): no topic is
+    left to wait for a DDS match, and the lockstep plant still gets its progress (the native
+    core's publisher was left disabled once: the plant stopped at its follower window)."""
+    from ssm_recorder.node import RecorderNode
+    g = Graph(ros_context, {
+        'vehicle_sim': {'ros.wait_for_nodes': ['camera', 'controller', 'recorder'],
+                        'ros.followers': ['/ssm/recorder/progress'],
+                        'sim.duration': 0.1},
+        'camera': {}, 'controller': {}}, scenario='high_speed')
+    rec = RecorderNode(context=ros_context, parameter_overrides=[
+        Parameter('output_dir', value=str(tmp_path / 'bag')),
+        Parameter('topics', value=list(LOCAL_TOPICS)), Parameter('native', value=native)])
+    assert record_locally([rec, g['vehicle_sim']]) == list(LOCAL_TOPICS)
+    assert rec.subscribed_topics() == set()
+    g.executor.add_node(rec)
+    try:
+        g.spin_until(lambda: g.stop.event.is_set(), 60, '100 lockstep steps')
+        g.executor.remove_node(rec)
+        rec.close()
+    finally:
+        g.close()
+        rec.destroy_node()
+    assert open_bag(tmp_path / 'bag').counts()['/clock'] == 100
+
+
 def test_a_topic_that_cannot_be_handed_over_is_refused_naming_the_allowed_ones(ros_context, tmp_path):
     rec = _recorder(ros_context, tmp_path / 'bag')
     try:

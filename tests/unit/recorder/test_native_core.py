@@ -71,6 +71,9 @@ def message_mix(steps: int, seed: int) -> list[tuple[str, bytes]]:
             out.append(('/x/extra', b'\x00\x01\x00\x00\x02\x00\x00\x00a\x00'))
         if k == 60:
             out.append(('/ssm/mocap/markers', _stamped(t + 123, b'off grid')))
+        if k == 61:  # a wall-clock stamp: n * 1e9 overflows 64 bits in the grid check
+            out.append(('/ssm/mocap/markers', _stamped(mocap_stamp(408_000_000_000 + 7), b'w')))
+            out.append(('/ssm/mocap/markers', _stamped(mocap_stamp(408_000_000_000 + 9), b'w')))
             out.append(("/ssm/controller/log", _stamped(-2_000_000_000, b"negative")))
     return out
 
@@ -111,6 +114,8 @@ def test_native_core_writes_the_python_cores_bag(tmp_path, compression, chunk):
     assert topics['/ssm/controller/command']['stamp_errors'] == 2
     assert topics['/ssm/controller/log']['stamp_errors'] == 1  # the negative stamp
     assert topics['/ssm/mocap/markers']['off_grid'] == 1
+    assert topics['/ssm/mocap/markers']['holes_ns'][-1] == [mocap_stamp(408_000_000_007),
+                                                           mocap_stamp(408_000_000_009)]
     assert reports[0]['chunks'] > 3
 
 

@@ -134,11 +134,11 @@ class RecorderNode(Node):
             self._taking = True
 
     def _stop_take(self) -> None:
-        if self._taking:
-            status, _taken = self.core.native.stop_take()
-            self._taking = False
-            if status < 0:
+        if self.native:
+            status, _taken = self.core.native.stop_take()  # idempotent
+            if self._taking and status < 0:
                 self.get_logger().error(f'the native take thread stopped with error {status}')
+            self._taking = False
 
     def _destroy_raw(self) -> None:
         self._stop_take()
@@ -183,6 +183,8 @@ class RecorderNode(Node):
             self._raw.pop(topic).destroy_when_not_in_use()
             self._restart_take()
         self._unmatched.pop(topic, None)  # its publisher is in this process
+        if self.native and not self._unmatched and not self._draining:
+            self.core.native.enable_progress(True)  # all_matched() has nothing left to check
         if self.native and not self._taps.get(topic):
             self._sinks.add(topic)
             return self.core.sink(topic)  # one C call per message, progress published in C
@@ -255,9 +257,9 @@ class RecorderNode(Node):
         except OSError as exc:
             self._write_failed(exc)
             return
-        if self.native and self._taking and self.core.native.stats()['take_status'] < 0:
-            status = self.core.native.stats()['take_status']
-            self._taking = False
+        status = self.core.native.stats()['take_status'] if self._taking else 0
+        if status < 0:
+            self._stop_take()  # the thread has ended its loop: join it
             message = (f'the native take thread stopped (error {status}: rcl refused the wait '
                        'set or memory ran out); restart with -p recorder.native:=false')
             if self._stop is None:

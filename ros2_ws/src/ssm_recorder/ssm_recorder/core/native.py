@@ -143,9 +143,10 @@ class NativeRecorderCore(RecorderCore):
             try:
                 self.writer.write_closed([ClosedChunk(start, end, size, [data], indexes)
                                           for start, end, size, data, indexes in sets])
-            except OSError as exc:
-                self.pump_error = exc
-                native.stop()
+            except Exception as exc:  # noqa: BLE001 - raised by tick() in the node's thread
+                self.pump_error = exc if isinstance(exc, OSError) else OSError(
+                    f'writing a chunk failed: {exc!r}')
+                native.stop()  # no more messages; the later chunks are dropped
 
     def _end_pump(self) -> None:
         self.native.close_queue()
@@ -195,6 +196,7 @@ class NativeRecorderCore(RecorderCore):
         """
         if self.report is None:
             self.native.stop_take()
+            self.native.stop()  # a message after this would be lost: refuse it
             self.native.flush()
             self._end_pump()
             if self.pump_error is not None:

@@ -114,10 +114,16 @@ static int stamp_of(const uint8_t *d, size_t n, int64_t *t) {
 
 /* GapCounter._index: 1 and *i when on the grid */
 static int grid_index(const Topic *t, int64_t ts, int64_t *i) {
-  if (t->grid == GRID_MOCAP) {
-    int64_t n = floordiv(ts * MOCAP_RATE_HZ + NS_PER_S / 2, NS_PER_S);
-    *i = n;
-    return floordiv(n * NS_PER_S + MOCAP_RATE_HZ / 2, MOCAP_RATE_HZ) == ts;
+  if (t->grid == GRID_MOCAP) { /* 128-bit products: a wall-clock stamp * 240 overflows 64 */
+    __int128 n = ((__int128)ts * MOCAP_RATE_HZ + NS_PER_S / 2) / NS_PER_S;
+    if ((__int128)ts * MOCAP_RATE_HZ + NS_PER_S / 2 < 0 &&
+        ((__int128)ts * MOCAP_RATE_HZ + NS_PER_S / 2) % NS_PER_S != 0)
+      n -= 1; /* floor, as Python's // */
+    *i = (int64_t)n;
+    __int128 back = n * NS_PER_S + MOCAP_RATE_HZ / 2;
+    __int128 q = back / MOCAP_RATE_HZ;
+    if (back < 0 && back % MOCAP_RATE_HZ != 0) q -= 1;
+    return q == ts;
   }
   *i = floordiv(ts, t->period_ns);
   return floormod(ts, t->period_ns) == 0;
@@ -189,13 +195,14 @@ int cc_consumed_locked(const Core *c, int64_t *out) {
 static int64_t add_message(Core *c, Topic *t, int64_t log_time, const uint8_t *data, size_t n) {
   Stream *s = &c->streams[t->stream];
   if (!s->open) {
+    /* room for a chunk like the last one, so it rarely grows (and copies) on the way; the
+     * memory first, so that a failed allocation leaves no half-open chunk */
+    s->data.len = 0;
+    if (buf_reserve(&s->data, c->size_hint[t->stream] + 65536)) return -1;
     s->open = 1;
     s->start = s->end = log_time;
-    s->data.len = 0;
     s->nidx = 0;
     c->order[c->norder++] = t->stream;
-    /* room for a chunk like the last one, so it rarely grows (and copies) on the way */
-    if (buf_reserve(&s->data, c->size_hint[t->stream] + 65536)) return -1;
   }
   uint64_t offset = s->data.len;
   if (buf_reserve(&s->data, MESSAGE_HEAD + n)) return -1;
@@ -211,12 +218,12 @@ static int64_t add_message(Core *c, Topic *t, int64_t log_time, const uint8_t *d
   int k = 0;
   while (k < s->nidx && s->idx_cid[k] != t->channel_id) k++;
   if (k == s->nidx) {
-    s->idx_cid[k] = t->channel_id;
     s->idx[k].len = 0;
+    if (buf_reserve(&s->idx[k], INDEX_HEAD + 16)) return -1;
+    s->idx_cid[k] = t->channel_id;
+    s->idx[k].len = INDEX_HEAD;
     s->idx_count[k] = 0;
     s->nidx++;
-    if (buf_reserve(&s->idx[k], INDEX_HEAD)) return -1;
-    s->idx[k].len = INDEX_HEAD;
   }
   Buf *ix = &s->idx[k];
   if (buf_reserve(ix, 16)) return -1;

@@ -143,7 +143,10 @@ static void *take_loop(void *arg) {
         int64_t progress;
         int w = write_one(self, self->sub_topic[i], msg.buffer, msg.buffer_length, &progress);
         if (w == 1) publish_progress(self, progress);
-        if (w < 0) self->take_status = -4;
+        if (w < 0) {
+          self->take_status = -4; /* out of memory: the core is stopped; end the loop */
+          self->running = 0;
+        }
       }
     }
     /* passes at least pass_gap_us apart: one wake-up per batch, as the batch executor */
@@ -396,6 +399,7 @@ fail:
 static PyObject *NativeCore_next_closed(NativeCore *self, PyObject *arg) {
   double timeout = PyFloat_AsDouble(arg);
   if (timeout == -1 && PyErr_Occurred()) return NULL;
+  if (!(timeout >= 0)) timeout = 0;
   Closed *set = NULL;
   int done = 0;
   Py_BEGIN_ALLOW_THREADS
@@ -462,9 +466,14 @@ static PyObject *NativeCore_stats(NativeCore *self, PyObject *unused) {
     Topic *t = &topics[i];
     Gaps *g = &t->gaps;
     PyObject *holes = PyList_New(g->nholes);
-    for (int k = 0; holes && k < g->nholes; k++)
-      PyList_SET_ITEM(holes, k, Py_BuildValue("(LL)", (long long)g->holes[k][0],
-                                              (long long)g->holes[k][1]));
+    for (int k = 0; holes && k < g->nholes; k++) {
+      PyObject *h = Py_BuildValue("(LL)", (long long)g->holes[k][0], (long long)g->holes[k][1]);
+      if (!h) {
+        Py_CLEAR(holes);
+        break;
+      }
+      PyList_SET_ITEM(holes, k, h);
+    }
     PyObject *d = holes ? Py_BuildValue(
         "{sLsNsNsLsNsNsLsLsLsLsNsL}", "count", (long long)t->count,
         "first_ns", opt(t->has_first, t->first), "last_ns", opt(t->has_first, t->last),
