@@ -50,7 +50,7 @@ UNMATCHED_LOG_PERIOD_S = 5.0  # how often a recorder still waiting for publisher
 DRAIN_IDLE_S = 0.3  # a stop request ends the drain after this long without a message [s]
 #: the native take thread's passes are at least this far apart [us]: one wake-up per batch
 #: of messages (as ssm_common.batch_executor), well inside the plant's follower window. A
-#: pass (rcl_wait on the subscriptions) costs ~13 us: the thread took 0.042 CPU s per sim s
+#: pass (rcl_wait on the subscriptions) costs ~14 us: the thread took 0.043 CPU s per sim s
 #: with 0.5 ms, 0.023 with 2 ms, 0.016 with 5 ms (12 s high-speed runs, 2026-12-22)
 TAKE_PASS_GAP_US = 5000
 
