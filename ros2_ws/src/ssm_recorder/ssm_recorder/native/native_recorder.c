@@ -1,5 +1,6 @@
-/* ssm_recorder._native: the recorder's hot path as a CPython type, and a thread that takes
- * serialized messages from rcl subscriptions without the GIL.
+/* ssm_recorder._native: the recorder's hot path as a CPython type. The chunks, counts, gaps
+ * and progress are chunk_core.c's; the thread that takes serialized messages from rcl
+ * subscriptions without the GIL, and the progress publisher, are take_thread.c's.
  *
  * Why C: on two cores the lockstep graph is bound by its CPU, and the Python recorder's
  * share of it (its executor's hand-off, the per-message Python, the chunk parts) kept the
@@ -26,37 +27,17 @@
 #include <Python.h>
 
 #include <errno.h>
-#include <rcl/error_handling.h>
-#include <rcl/rcl.h>
-#include <rcl/wait.h>
-#include <rmw/serialized_message.h>
 #include <time.h>
-#include <unistd.h>
 
 #include "chunk_core.h"
+#include "take_thread.h"
+#include "py_results.h"
 
 typedef struct {
   PyObject_HEAD
   Core core;
+  Taker tk; /* tk.core == &core */
   int inited;
-  /* progress */
-  pthread_mutex_t pub_lock;
-  rcl_publisher_t *pub;
-  volatile int progress_enabled;
-  int64_t last_published;
-  int has_published;
-  int64_t publish_errors;
-  /* take thread */
-  pthread_t th;
-  volatile int running;
-  int thread_started;
-  volatile int take_status;
-  volatile int64_t taken;
-  rcl_context_t *ctx;
-  int nsubs;
-  rcl_subscription_t *subs[CC_MAX_TOPICS];
-  int sub_topic[CC_MAX_TOPICS];
-  int pass_gap_us;
 } NativeCore;
 
 typedef struct {
@@ -67,103 +48,13 @@ typedef struct {
 
 static PyObject *NativeError;
 
-/* publish progress t (a rosgraph_msgs/Clock, little-endian CDR); never backwards */
-static void publish_progress(NativeCore *self, int64_t t) {
-  if (!self->progress_enabled || !self->pub || t < 0) return;
-  pthread_mutex_lock(&self->pub_lock);
-  if (!self->has_published || t > self->last_published) {
-    uint8_t b[12] = {0, 1, 0, 0};
-    uint32_t sec = (uint32_t)(t / 1000000000LL), ns = (uint32_t)(t % 1000000000LL);
-    for (int i = 0; i < 4; i++) {
-      b[4 + i] = sec >> (8 * i);
-      b[8 + i] = ns >> (8 * i);
-    }
-    rcl_serialized_message_t m = rmw_get_zero_initialized_serialized_message();
-    m.buffer = b;
-    m.buffer_length = m.buffer_capacity = sizeof b;
-    m.allocator = rcl_get_default_allocator();
-    if (rcl_publish_serialized_message(self->pub, &m, NULL) == RCL_RET_OK) {
-      self->last_published = t;
-      self->has_published = 1;
-    } else {
-      self->publish_errors++;
-      rcl_reset_error();
-    }
-  }
-  pthread_mutex_unlock(&self->pub_lock);
-}
-
-/* one message: 0, 1 with *progress, -1 out of memory */
-static int write_one(NativeCore *self, int topic, const uint8_t *d, size_t n, int64_t *progress) {
-  pthread_mutex_lock(&self->core.lock);
-  int r = cc_write_locked(&self->core, topic, d, n, progress);
-  if (r < 0) self->core.stopped = 1;
-  pthread_mutex_unlock(&self->core.lock);
-  return r;
-}
-
-/* ---- the take thread ---------------------------------------------------------------- */
-static void *take_loop(void *arg) {
-  NativeCore *self = arg;
-  rcl_allocator_t alloc = rcl_get_default_allocator();
-  rcl_wait_set_t ws = rcl_get_zero_initialized_wait_set();
-  if (rcl_wait_set_init(&ws, self->nsubs, 0, 0, 0, 0, 0, self->ctx, alloc) != RCL_RET_OK) {
-    rcl_reset_error();
-    self->take_status = -1;
-    return NULL;
-  }
-  rcl_serialized_message_t msg = rmw_get_zero_initialized_serialized_message();
-  if (rmw_serialized_message_init(&msg, 32768, &alloc) != RMW_RET_OK) {
-    self->take_status = -2;
-    if (rcl_wait_set_fini(&ws) != RCL_RET_OK) rcl_reset_error();
-    return NULL;
-  }
-  while (self->running) {
-    if (rcl_wait_set_clear(&ws) != RCL_RET_OK) rcl_reset_error();
-    for (int i = 0; i < self->nsubs; i++)
-      if (rcl_wait_set_add_subscription(&ws, self->subs[i], NULL) != RCL_RET_OK) rcl_reset_error();
-    rcl_ret_t r = rcl_wait(&ws, RCL_MS_TO_NS(50));
-    if (r == RCL_RET_TIMEOUT) continue;
-    if (r != RCL_RET_OK) {
-      rcl_reset_error();
-      self->take_status = -3;
-      break;
-    }
-    for (int any = 1; any && self->running;) {
-      any = 0;
-      for (int i = 0; i < self->nsubs; i++) {
-        rcl_ret_t t = rcl_take_serialized_message(self->subs[i], &msg, NULL, NULL);
-        if (t == RCL_RET_SUBSCRIPTION_TAKE_FAILED) continue;
-        if (t != RCL_RET_OK) {
-          rcl_reset_error();
-          continue;
-        }
-        any = 1;
-        self->taken++;
-        int64_t progress;
-        int w = write_one(self, self->sub_topic[i], msg.buffer, msg.buffer_length, &progress);
-        if (w == 1) publish_progress(self, progress);
-        if (w < 0) {
-          self->take_status = -4; /* out of memory: the core is stopped; end the loop */
-          self->running = 0;
-        }
-      }
-    }
-    /* passes at least pass_gap_us apart: one wake-up per batch, as the batch executor */
-    if (self->pass_gap_us > 0 && self->running) usleep(self->pass_gap_us);
-  }
-  if (rcutils_uint8_array_fini(&msg) != RCUTILS_RET_OK) rcutils_reset_error();
-  if (rcl_wait_set_fini(&ws) != RCL_RET_OK) rcl_reset_error();
-  return NULL;
-}
-
 static void stop_thread(NativeCore *self) {
-  if (self->thread_started) {
-    self->running = 0;
+  if (self->tk.thread_started) {
+    self->tk.running = 0;
     Py_BEGIN_ALLOW_THREADS
-    pthread_join(self->th, NULL);
+    pthread_join(self->tk.th, NULL);
     Py_END_ALLOW_THREADS
-    self->thread_started = 0;
+    self->tk.thread_started = 0;
   }
 }
 
@@ -186,11 +77,12 @@ static int NativeCore_init(NativeCore *self, PyObject *args, PyObject *kw) {
                                       "progress_period_steps must be positive");
     return -1;
   }
-  if (cc_init(&self->core, max_bytes, max_age, period) || pthread_mutex_init(&self->pub_lock, NULL)) {
+  if (cc_init(&self->core, max_bytes, max_age, period) || pthread_mutex_init(&self->tk.pub_lock, NULL)) {
     PyErr_SetString(NativeError, "cannot initialise the native recorder's locks");
     return -1;
   }
   self->inited = 1;
+  self->tk.core = &self->core;
   PyObject *seq = PySequence_Fast(topics, "topics must be a sequence of tuples");
   if (!seq) return -1;
   for (Py_ssize_t i = 0; i < PySequence_Fast_GET_SIZE(seq); i++) {
@@ -220,7 +112,7 @@ static void NativeCore_dealloc(NativeCore *self) {
   if (self->inited) {
     stop_thread(self);
     cc_free(&self->core);
-    pthread_mutex_destroy(&self->pub_lock);
+    pthread_mutex_destroy(&self->tk.pub_lock);
   }
   Py_TYPE(self)->tp_free((PyObject *)self);
 }
@@ -241,12 +133,12 @@ static PyObject *write_buffer(NativeCore *self, int topic, PyObject *data, int p
   Py_buffer view;
   if (PyObject_GetBuffer(data, &view, PyBUF_SIMPLE) < 0) return NULL;
   int64_t progress = 0;
-  int r = write_one(self, topic, view.buf, (size_t)view.len, &progress);
+  int r = tk_write_one(&self->tk, topic, view.buf, (size_t)view.len, &progress);
   PyBuffer_Release(&view);
   if (r < 0) return PyErr_NoMemory();
   if (r == 1) {
     if (publish) {
-      publish_progress(self, progress);
+      tk_publish_progress(&self->tk, progress);
       Py_RETURN_NONE;
     }
     return PyLong_FromLongLong(progress);
@@ -283,24 +175,24 @@ static PyObject *NativeCore_set_publisher(NativeCore *self, PyObject *args) {
   unsigned long long addr;
   int enabled;
   if (!PyArg_ParseTuple(args, "Kp", &addr, &enabled)) return NULL;
-  pthread_mutex_lock(&self->pub_lock);
-  self->pub = (rcl_publisher_t *)(uintptr_t)addr;
-  self->progress_enabled = enabled;
-  pthread_mutex_unlock(&self->pub_lock);
+  pthread_mutex_lock(&self->tk.pub_lock);
+  self->tk.pub = (rcl_publisher_t *)(uintptr_t)addr;
+  self->tk.progress_enabled = enabled;
+  pthread_mutex_unlock(&self->tk.pub_lock);
   Py_RETURN_NONE;
 }
 
 static PyObject *NativeCore_enable_progress(NativeCore *self, PyObject *arg) {
   int on = PyObject_IsTrue(arg);
   if (on < 0) return NULL;
-  self->progress_enabled = on;
+  self->tk.progress_enabled = on;
   Py_RETURN_NONE;
 }
 
 static PyObject *NativeCore_publish(NativeCore *self, PyObject *arg) {
   long long t = PyLong_AsLongLong(arg);
   if (t == -1 && PyErr_Occurred()) return NULL;
-  publish_progress(self, t);
+  tk_publish_progress(&self->tk, t);
   Py_RETURN_NONE;
 }
 
@@ -309,7 +201,7 @@ static PyObject *NativeCore_start_take(NativeCore *self, PyObject *args) {
   unsigned long long ctx;
   int gap_us;
   if (!PyArg_ParseTuple(args, "OKi", &subs, &ctx, &gap_us)) return NULL;
-  if (self->thread_started) {
+  if (self->tk.thread_started) {
     PyErr_SetString(NativeError, "the take thread is running already");
     return NULL;
   }
@@ -329,27 +221,27 @@ static PyObject *NativeCore_start_take(NativeCore *self, PyObject *args) {
       Py_DECREF(seq);
       return NULL;
     }
-    self->sub_topic[k] = topic;
-    self->subs[k] = (rcl_subscription_t *)(uintptr_t)addr;
+    self->tk.sub_topic[k] = topic;
+    self->tk.subs[k] = (rcl_subscription_t *)(uintptr_t)addr;
   }
   Py_DECREF(seq);
-  self->nsubs = (int)n;
-  self->ctx = (rcl_context_t *)(uintptr_t)ctx;
-  self->pass_gap_us = gap_us;
-  self->running = 1;
-  self->take_status = 0;
-  if (pthread_create(&self->th, NULL, take_loop, self)) {
-    self->running = 0;
+  self->tk.nsubs = (int)n;
+  self->tk.ctx = (rcl_context_t *)(uintptr_t)ctx;
+  self->tk.pass_gap_us = gap_us;
+  self->tk.running = 1;
+  self->tk.take_status = 0;
+  if (pthread_create(&self->tk.th, NULL, tk_loop, &self->tk)) {
+    self->tk.running = 0;
     PyErr_SetString(NativeError, "cannot start the take thread");
     return NULL;
   }
-  self->thread_started = 1;
+  self->tk.thread_started = 1;
   Py_RETURN_NONE;
 }
 
 static PyObject *NativeCore_stop_take(NativeCore *self, PyObject *unused) {
   stop_thread(self);
-  return Py_BuildValue("iL", self->take_status, (long long)self->taken);
+  return Py_BuildValue("iL", self->tk.take_status, (long long)self->tk.taken);
 }
 
 static PyObject *NativeCore_flush(NativeCore *self, PyObject *unused) {
@@ -366,34 +258,6 @@ static PyObject *NativeCore_maybe_flush(NativeCore *self, PyObject *unused) {
   pthread_mutex_unlock(&self->core.lock);
   if (r < 0) return PyErr_NoMemory();
   return PyBool_FromLong(r);
-}
-
-static PyObject *closed_to_py(Closed *set) {
-  PyObject *out = PyList_New(set->n);
-  if (!out) return NULL;
-  for (int i = 0; i < set->n; i++) {
-    Stream *s = &set->chunks[i];
-    PyObject *idx = PyList_New(s->nidx);
-    if (!idx) goto fail;
-    for (int k = 0; k < s->nidx; k++) {
-      PyObject *t = Py_BuildValue("iLy#", s->idx_cid[k], (long long)s->idx_count[k],
-                                  (const char *)s->idx[k].p, (Py_ssize_t)s->idx[k].len);
-      if (!t) {
-        Py_DECREF(idx);
-        goto fail;
-      }
-      PyList_SET_ITEM(idx, k, t);
-    }
-    PyObject *item = Py_BuildValue("LLny#N", (long long)s->start, (long long)s->end,
-                                   (Py_ssize_t)s->data.len, (const char *)s->data.p,
-                                   (Py_ssize_t)s->data.len, idx);
-    if (!item) goto fail;
-    PyList_SET_ITEM(out, i, item);
-  }
-  return out;
-fail:
-  Py_DECREF(out);
-  return NULL;
 }
 
 static PyObject *NativeCore_next_closed(NativeCore *self, PyObject *arg) {
@@ -426,7 +290,7 @@ static PyObject *NativeCore_next_closed(NativeCore *self, PyObject *arg) {
     if (done) return PyList_New(0);
     Py_RETURN_NONE;
   }
-  PyObject *out = closed_to_py(set);
+  PyObject *out = nr_closed_to_py(set);
   cc_closed_free(set);
   return out;
 }
@@ -446,67 +310,15 @@ static PyObject *NativeCore_stop(NativeCore *self, PyObject *unused) {
   Py_RETURN_NONE;
 }
 
-static PyObject *opt(int has, int64_t v) {
-  if (!has) Py_RETURN_NONE;
-  return PyLong_FromLongLong(v);
-}
-
 static PyObject *NativeCore_stats(NativeCore *self, PyObject *unused) {
-  Core *c = &self->core;
-  pthread_mutex_lock(&c->lock);
-  Core snap_head = *c; /* the scalars */
-  Topic *topics = PyMem_Malloc(sizeof(Topic) * (c->ntopics ? c->ntopics : 1));
-  if (topics) memcpy(topics, c->topics, sizeof(Topic) * c->ntopics);
-  int64_t consumed = 0;
-  int has_consumed = cc_consumed_locked(c, &consumed);
-  pthread_mutex_unlock(&c->lock);
-  if (!topics) return PyErr_NoMemory();
-  PyObject *list = PyList_New(snap_head.ntopics);
-  for (int i = 0; list && i < snap_head.ntopics; i++) {
-    Topic *t = &topics[i];
-    Gaps *g = &t->gaps;
-    PyObject *holes = PyList_New(g->nholes);
-    for (int k = 0; holes && k < g->nholes; k++) {
-      PyObject *h = Py_BuildValue("(LL)", (long long)g->holes[k][0], (long long)g->holes[k][1]);
-      if (!h) {
-        Py_CLEAR(holes);
-        break;
-      }
-      PyList_SET_ITEM(holes, k, h);
-    }
-    PyObject *d = holes ? Py_BuildValue(
-        "{sLsNsNsLsNsNsLsLsLsLsNsL}", "count", (long long)t->count,
-        "first_ns", opt(t->has_first, t->first), "last_ns", opt(t->has_first, t->last),
-        "gap_count", (long long)g->count, "gap_first_ns", opt(g->has_last, g->first),
-        "gap_last_ns", opt(g->has_last, g->last), "missing", (long long)g->missing,
-        "gaps", (long long)g->gaps, "out_of_order", (long long)g->out_of_order,
-        "off_grid", (long long)g->off_grid, "holes", holes,
-        "stamp_errors", (long long)t->stamp_errors) : NULL;
-    if (!d) {
-      Py_CLEAR(list);
-      break;
-    }
-    PyList_SET_ITEM(list, i, d);
-  }
-  PyMem_Free(topics);
-  if (!list) return NULL;
-  return Py_BuildValue("{sNsNsLsNsNsLsisisLsL}", "topics", list,
-                       "last_clock_ns", opt(snap_head.has_last_clock, snap_head.last_clock),
-                       "last_log_ns", (long long)snap_head.last_log,
-                       "progress_ns", opt(snap_head.has_progress, snap_head.progress_ns),
-                       "consumed_ns", opt(has_consumed, consumed),
-                       "closed_sets", (long long)snap_head.closed_sets,
-                       "stopped", snap_head.stopped, "take_status", self->take_status,
-                       "taken", (long long)self->taken,
-                       "publish_errors", (long long)self->publish_errors);
+  return nr_stats(&self->core, &self->tk);
 }
-
 static PyObject *NativeCore_consumed(NativeCore *self, PyObject *unused) {
   int64_t t = 0;
   pthread_mutex_lock(&self->core.lock);
   int has = cc_consumed_locked(&self->core, &t);
   pthread_mutex_unlock(&self->core.lock);
-  return opt(has, t);
+  return nr_opt(has, t);
 }
 
 /* RecorderCore.flush_progress */
@@ -521,7 +333,7 @@ static PyObject *NativeCore_flush_progress(NativeCore *self, PyObject *unused) {
     c->has_progress = 1;
   }
   pthread_mutex_unlock(&c->lock);
-  return opt(has, t);
+  return nr_opt(has, t);
 }
 
 static PyObject *NativeCore_last_log(NativeCore *self, PyObject *unused) {
