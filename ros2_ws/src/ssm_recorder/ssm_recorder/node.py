@@ -140,6 +140,13 @@ class RecorderNode(Node):
                 self.get_logger().error(f'the native take thread stopped with error {status}')
             self._taking = False
 
+    def _drop_raw(self, topic: str) -> None:
+        """Take ``topic`` from the C thread: its rcl subscription goes, the thread goes on
+        with the others."""
+        self._stop_take()
+        self._raw.pop(topic).destroy_when_not_in_use()
+        self._restart_take()
+
     def _destroy_raw(self) -> None:
         self._stop_take()
         for raw in self._raw.values():
@@ -179,9 +186,7 @@ class RecorderNode(Node):
         if sub is not None:
             self.destroy_subscription(sub)
         else:
-            self._stop_take()
-            self._raw.pop(topic).destroy_when_not_in_use()
-            self._restart_take()
+            self._drop_raw(topic)
         self._unmatched.pop(topic, None)  # its publisher is in this process
         if self.native and not self._unmatched and not self._draining:
             self.core.native.enable_progress(True)  # all_matched() has nothing left to check
@@ -202,12 +207,10 @@ class RecorderNode(Node):
             raise KeyError(f'{topic} is handed over to the native recorder already; add its '
                            'taps before take_locally')
         if topic in self._raw:  # taps need the messages in Python: an rclpy subscription
-            self._stop_take()
-            self._raw.pop(topic).destroy_when_not_in_use()
+            self._drop_raw(topic)
             sub = self._python_subscription(topic)
             if topic in self._unmatched:
                 self._unmatched[topic] = sub
-            self._restart_take()
         self._taps.setdefault(topic, []).append(fn)
 
     def remove_taps(self) -> None:

@@ -99,7 +99,7 @@ class NativeRecorderCore(RecorderCore):
 
     @property
     def last_clock_ns(self) -> int | None:  # type: ignore[override]
-        return self.native.stats()['last_clock_ns'] if hasattr(self, 'native') else None
+        return self.native.stats()['last_clock_ns']
 
     @last_clock_ns.setter
     def last_clock_ns(self, _value: int | None) -> None:
@@ -107,11 +107,11 @@ class NativeRecorderCore(RecorderCore):
 
     @property
     def progress_ns(self) -> int | None:  # type: ignore[override]
-        return self.native.stats()['progress_ns'] if hasattr(self, 'native') else None
+        return self.native.stats()['progress_ns']
 
     @progress_ns.setter
     def progress_ns(self, value: int | None) -> None:
-        if value is not None and hasattr(self, 'native'):
+        if value is not None:  # RecorderCore.__init__ sets None, before self.native exists
             self.native.set_progress(value)
 
     def consumed_ns(self) -> int | None:
