@@ -10,13 +10,21 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 
-from ssm_analysis import figures, metrics
-from ssm_analysis.run import CourseFileError, load_run
-from ssm_bag.reader import bag_dir_of
-from ssm_bag.errors import BagError
+# One BLAS thread, set before numpy is first imported (no effect if it already is): the
+# analysis is one thread of small array operations, and OpenBLAS's pool of one thread per
+# core only spins beside it. Measured on the 2-core machine (a 20 s bag, 2026-12-22): the
+# command's CPU 0.88-0.96 s -> 0.66-0.77 s, the same wall time and the same metrics.json.
+# An OPENBLAS_NUM_THREADS of the caller's is kept.
+os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
+
+from ssm_analysis import figures, metrics  # noqa: E402  (after the BLAS setting)
+from ssm_analysis.run import CourseFileError, load_run  # noqa: E402
+from ssm_bag.reader import bag_dir_of  # noqa: E402
+from ssm_bag.errors import BagError  # noqa: E402
 
 
 def summary_lines(m: dict) -> list[str]:
