@@ -16,8 +16,9 @@ from pathlib import Path
 
 # One BLAS thread, set before numpy is first imported (no effect if it already is): the
 # analysis is one thread of small array operations, and OpenBLAS's pool of one thread per
-# core only spins beside it. Measured on the 2-core machine (a 20 s bag, 2026-12-22): the
-# command's CPU 0.88-0.96 s -> 0.66-0.77 s, the same wall time and the same metrics.json.
+# core only spins beside it. Measured on the 2-core machine (a 20 s bag, 2026-12-22,
+# farm-bench, 15 pairs, docs/bench_logs/2026-12-22/farm_bench_blas.txt): the whole
+# scripts/analyze 1.05 -> 0.83 CPU s (medians), the same wall time and the same output.
 # An OPENBLAS_NUM_THREADS of the caller's is kept.
 os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
