@@ -115,14 +115,14 @@ def test_compare_needs_no_out(tmp_path, monkeypatch, capsys):
     assert len(made) == 1 and (made[0] / 'compare_metrics.json').is_file()
 
 
-def _blas_setting(env_extra: dict) -> tuple[str, int]:
-    """OPENBLAS_NUM_THREADS and the thread count of a fresh interpreter that imports the
-    analysis command (as ``python -m ssm_analysis.cli`` does) and then numpy."""
+def _blas_setting(env_extra: dict, module: str = 'ssm_analysis.cli') -> tuple[str, int]:
+    """OPENBLAS_NUM_THREADS and the thread count of a fresh interpreter that imports an
+    analysis command's module (as ``python -m MODULE`` does) and then numpy."""
     import os
     import subprocess
     import sys
     env = {k: v for k, v in os.environ.items() if k != 'OPENBLAS_NUM_THREADS'} | env_extra
-    code = ('import ssm_analysis.cli, os, numpy\n'
+    code = (f'import {module}, os, numpy\n'
             'threads = [ln for ln in open("/proc/self/status") if ln.startswith("Threads:")]\n'
             'print(os.environ.get("OPENBLAS_NUM_THREADS"), threads[0].split()[1])\n')
     out = subprocess.run([sys.executable, '-c', code], env=env, capture_output=True, text=True,
@@ -130,13 +130,15 @@ def _blas_setting(env_extra: dict) -> tuple[str, int]:
     return out[0], int(out[1])
 
 
-def test_the_command_runs_numpy_on_one_blas_thread_unless_told_otherwise():
+@pytest.mark.parametrize('module', ['ssm_analysis.cli', 'ssm_analysis.compare'])
+def test_the_commands_run_numpy_on_one_blas_thread_unless_told_otherwise(module):
     """The analysis is one thread; OpenBLAS's pool (a thread per core) only costs CPU beside
-    it, so the command sets one BLAS thread before numpy loads, and keeps a caller's value."""
+    it, so scripts/analyze and scripts/compare set one BLAS thread before numpy loads, and
+    keep a caller's value."""
     import os
-    setting, threads = _blas_setting({})
+    setting, threads = _blas_setting({}, module)
     assert setting == '1'
     assert threads == 1, 'numpy was imported before the BLAS setting took effect'
-    assert _blas_setting({'OPENBLAS_NUM_THREADS': '2'})[0] == '2'
+    assert _blas_setting({'OPENBLAS_NUM_THREADS': '2'}, module)[0] == '2'
     if (os.cpu_count() or 1) > 1:  # OpenBLAS's own default: a pool beside the main thread
-        assert _blas_setting({'OPENBLAS_NUM_THREADS': '2'})[1] > 1
+        assert _blas_setting({'OPENBLAS_NUM_THREADS': '2'}, module)[1] > 1

@@ -12,8 +12,9 @@ import sys
 from pathlib import Path
 from typing import Any, Callable
 
-from ssm_analysis import figures, metrics
+# ssm_analysis.cli first: it sets one BLAS thread before numpy loads (see there)
 from ssm_analysis.cli import _json_default
+from ssm_analysis import figures, metrics
 from ssm_analysis.run import load_run
 from ssm_bag.reader import bag_dir_of
 from ssm_bag.errors import BagError
