@@ -2,6 +2,9 @@
 from __future__ import annotations
 
 import json
+import os
+import subprocess
+import sys
 
 import pytest
 
@@ -118,9 +121,6 @@ def test_compare_needs_no_out(tmp_path, monkeypatch, capsys):
 def _blas_setting(env_extra: dict, module: str = 'ssm_analysis.cli') -> tuple[str, int]:
     """OPENBLAS_NUM_THREADS and the thread count of a fresh interpreter that imports an
     analysis command's module (as ``python -m MODULE`` does) and then numpy."""
-    import os
-    import subprocess
-    import sys
     env = {k: v for k, v in os.environ.items() if k != 'OPENBLAS_NUM_THREADS'} | env_extra
     code = (f'import {module}, os, numpy\n'
             'threads = [ln for ln in open("/proc/self/status") if ln.startswith("Threads:")]\n'
@@ -135,10 +135,10 @@ def test_the_commands_run_numpy_on_one_blas_thread_unless_told_otherwise(module)
     """The analysis is one thread; OpenBLAS's pool (a thread per core) only costs CPU beside
     it, so scripts/analyze and scripts/compare set one BLAS thread before numpy loads, and
     keep a caller's value."""
-    import os
     setting, threads = _blas_setting({}, module)
     assert setting == '1'
     assert threads == 1, 'numpy was imported before the BLAS setting took effect'
-    assert _blas_setting({'OPENBLAS_NUM_THREADS': '2'}, module)[0] == '2'
+    setting, threads = _blas_setting({'OPENBLAS_NUM_THREADS': '2'}, module)
+    assert setting == '2'
     if (os.cpu_count() or 1) > 1:  # OpenBLAS's own default: a pool beside the main thread
-        assert _blas_setting({'OPENBLAS_NUM_THREADS': '2'}, module)[1] > 1
+        assert threads > 1
